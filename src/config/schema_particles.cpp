@@ -94,6 +94,15 @@ void add_particles_keys(Schema& s) {
   s.keys.push_back(real_key("particles.acinus.alveolus_volume_um3", "um3", 1e-18, 1e5, 1e8, 4.2e6,
                             "Mean alveolar volume (Ochs et al. 2004: 4.2e6)",
                             [](CaseConfig& c) -> double& { return c.particles.acinus.alveolus_volume; }));
+  s.keys.push_back(choice_key("particles.acinus.geometry", {"haefeli_bleuer_weibel", "weibel_17_23"}, "haefeli_bleuer_weibel",
+                              "Acinar path: Haefeli-Bleuer & Weibel 1988 (9 generations, the keys below) or Weibel 1963 model A generations 17-23",
+                              [](CaseConfig& c, int i) { c.particles.acinus.geometry = particles::AcinarGeometry(i); }));
+  s.keys.push_back(real_key("particles.acinus.dispersion_inspiration", "", 1, 0, 10, 1.08,
+                            "Axial dispersion D = D_B + k |u| d in the acinar lumen on inspiration (Scherer et al. 1975: 1.08)",
+                            [](CaseConfig& c) -> double& { return c.particles.acinus.dispersion_inspiration; }));
+  s.keys.push_back(real_key("particles.acinus.dispersion_expiration", "", 1, 0, 10, 0.37,
+                            "Axial dispersion coefficient k on expiration (Scherer et al. 1975: 0.37)",
+                            [](CaseConfig& c) -> double& { return c.particles.acinus.dispersion_expiration; }));
   s.keys.push_back(bool_key("particles.acinus.deposition", true, "Deposition by sedimentation and diffusion in the acinus",
                             [](CaseConfig& c) -> bool& { return c.particles.acinus.deposition; }));
   // --- integration

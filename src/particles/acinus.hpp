@@ -1,69 +1,143 @@
 #pragma once
-/// Particle transport and deposition in an alveolar cluster (acinus), option B of DESIGN 3.5.
+/// Particle transport and deposition in an alveolar cluster (acinus): the acinar transport model.
 ///
-/// Gas motion: the acinus expands and shrinks uniformly, so a gas element keeps the gas volume distal
-/// to it constant. A particle carried with the gas is labelled by that volume coordinate w (set to the
-/// cluster's volume V(t_e) when it enters) and sits at the structural depth chi(t) = 1 - w / V(t) in
-/// [0, 1) (0 = entrance; chi is the fraction of the acinar structure proximal to it). It returns to the
-/// entrance, and to the terminal airway, when V(t) falls below w during exhalation.
+/// Geometry. One acinus is a path of alveolated-duct generations k = 0..G-1 with N_k ducts each; a duct
+/// of generation k has length l_k, a lumen (the duct's open core) of radius r_k and an alveolar sleeve
+/// out to the outer radius R_k. Two published geometries:
+///  - Haefeli-Bleuer & Weibel (1988), Anat Rec 220:401 (default): 187 mm^3, 9 generations of 2^k ducts
+///    along an 8.8 mm path, lumen diameter falling linearly 0.5 -> 0.27 mm, the sleeve depth h chosen so
+///    that the generations fill the acinus (sum N_k pi R_k^2 l_k = 187 mm^3; R_k = r_k + h);
+///  - Weibel (1963) model A, generations 17-23 (respiratory bronchioles 17-19, alveolar ducts 20-22,
+///    sacs 23; diameters and lengths of its table taken as the lumen), 2^(z-17) ducts, sleeved by
+///    alveoli of the mean alveolar diameter (Ochs et al. 2004), the respiratory bronchioles 17, 18, 19
+///    alveolated over 1/4, 1/2 and 3/4 of their wall (Weibel 1963: alveoli increase in number along
+///    the respiratory bronchioles).
+/// A cluster of volume V_c (tree.cluster_volume, the imaged state) is V_c / V_acinus such acini in
+/// parallel; as it breathes, the geometry scales isotropically with s = (V(t) / V_c)^(1/3).
 ///
-/// Geometry (Haefeli-Bleuer & Weibel 1988, Anat Rec 220:401; data/reference/mechanics.csv): an acinus of
-/// 187 mm^3 with 9 generations of alveolated ducts along an 8.8 mm path, 2^k ducts in generation k, the
-/// duct lumen diameter falling linearly from 0.5 mm to 0.27 mm; each duct is sleeved by alveoli of depth h,
-/// h chosen so that the generations fill the acinus volume (sum 2^k pi (r_k + h)^2 l = V). Alveoli are
-/// spheres of 4.2e6 um^3 (Ochs et al. 2004, radius 100 um). A cluster of any size is taken as
-/// V_c / 187 mm^3 such acini in parallel at its reference volume V_c (tree.cluster_volume, the imaged
-/// state), so the deposition does not depend on how finely the tree resolves the acini; as the cluster
-/// breathes, the geometry scales isotropically with (V(t) / V_c)^(1/3).
+/// Coordinate. A particle is labelled by F, the fraction of the acinar volume distal to its position
+/// (1 at the entrance, 0 at the blind end); generation k spans F in [F_end,k, F_start,k].
 ///
-/// Deposition: the particle is taken as well mixed over the lumen and the alveoli of the generation at
-/// its depth; its deposition hazard [1/s] is the volume-weighted sum of
-///  - sedimentation: randomly oriented cylinder of the lumen radius r (Heyder & Gebhart plug-flow rate
-///    2 v_s cos(phi) / (pi r), averaged over orientation: v_s / (2 r)), and well-mixed spheres of the
-///    alveolar radius R_a (3 v_s / (4 R_a));
-///  - diffusion: first eigenmode of an absorbing cylinder (j_0,1^2 D / r^2, j_0,1^2 = 5.783) and sphere
-///    (pi^2 D / R_a^2).
-/// The particle deposits when the integrated hazard exceeds an Exp(1) threshold drawn at entry.
-#include <cmath>
+/// Convection (lumen). Under uniform expansion at the strain rate d ln V / dt, the gas crossing the lumen
+/// at F carries the expansion of all the volume distal to it, so the lumen gas moves relative to the
+/// walls as dF / d ln V = -gamma_k F with gamma_k = R_k^2 / r_k^2 (volume over lumen volume): exactly
+/// F(t) = F_a (V_a / V(t))^gamma_k within a generation. Gas slows distally; with gamma = 1 (no sleeve)
+/// this is the volume coordinate of a uniformly expanding duct; a sleeve makes lumen gas run deeper.
+/// Alveolar sleeve. An expanding alveolus takes gas from the lumen beside it: a lumen particle is drawn
+/// into the sleeve at the rate beta_k d ln V / dt (beta_k = gamma_k - 1, the sleeve/lumen volume ratio),
+/// i.e. only in proportion to the alveoli's expansion, during inhalation. Alveolar flow is reversible at
+/// these Reynolds numbers (Tsuda et al. 1995): a particle in the sleeve stays at its place and returns
+/// to the lumen when the cluster's volume falls back below the volume at which it entered.
+/// Mixing. An axial random walk of the lumen particle, D_ax = D_B + kappa |u| 2 r (the dispersion law
+/// of Scherer et al. 1975, J Appl Physiol 38:719, kappa = 1.08 on inspiration and 0.37 on expiration as
+/// measured there, both case keys), so a bolus disperses and particles pushed into slower, deeper gas
+/// stay in the lung after the breath.
+///
+/// Deposition, each by a closed form for a duct of the outer radius R (a particle falling or diffusing
+/// out of the lumen crosses the open alveolar mouths and lands on the alveolar wall; the generation models
+/// of Yeh & Schum 1980 use the outer duct diameter for the same reason):
+///  - sedimentation: plug flow in an inclined tube, Heyder & Gebhart (1977): P = 1 - exp(-2 v_s t cos(phi)
+///    / (pi R)), phi the duct's inclination, drawn per duct for a randomly oriented duct (sin(phi) uniform);
+///  - diffusion: uniform start in an absorbing cylinder (plug flow, Ingham 1975; Crank 1975 eq. 5.23):
+///    P = 1 - sum_n (4 / j_n^2) exp(-j_n^2 theta), theta = integral of D dt / R^2 since the particle entered
+///    the acinus;
+///  - impaction at the duct bifurcations on inspiration: the bifurcation law of the conducting airways at
+///    the lumen's Stokes and Reynolds numbers (vanishes as Stk -> 0).
+/// The mechanisms combine as independent hazards; the particle deposits when the total hazard reaches an
+/// Exp(1) threshold drawn at its first entry (kept over later visits to any cluster).
+#include <array>
+#include <cstdint>
+#include <functional>
 #include <vector>
 
+#include "core/rng.hpp"
 #include "particles/options.hpp"
 
 namespace lungdose::particles {
 
+/// One generation of the reference acinus.
+struct AcinarGeneration {
+  double ducts = 1;         ///< ducts per acinus in this generation
+  double length = 0;        ///< duct length [m]
+  double lumen_radius = 0;  ///< r [m]
+  double outer_radius = 0;  ///< R [m] (lumen + alveolar sleeve)
+  double f_start = 1;       ///< distal volume fraction at the generation's proximal end
+  double f_end = 0;         ///< ... at its distal end
+  double gamma = 1;         ///< volume / lumen volume = R^2 / r^2
+  double path_start = 0;    ///< path length from the acinus entrance to the generation's start [m]
+};
+
+/// The state of a particle inside an acinus (owned by the tracker's particle state).
+struct AcinarState {
+  double f = 1;               ///< distal volume fraction at the particle [-]
+  int generation = 0;
+  bool in_sleeve = false;
+  double sleeve_volume = 0;   ///< cluster volume when the particle entered the sleeve [m^3]
+  double sleeve_level = 0;    ///< Exp(1) level left before the next sleeve entry [-]
+  double cos_tilt = 1;        ///< cos of the current duct's inclination to the horizontal
+  double hazard = 0;          ///< sedimentation + impaction hazard so far [-] (all visits)
+  double theta = 0;           ///< diffusion time integral of D dt / R^2 so far [-] (all visits)
+  double threshold = 0;       ///< Exp(1) deposition threshold (drawn at the first entry)
+};
+
+/// What ended an acinar advance.
+enum class AcinarEvent { Continue, Deposit, Exit };
+
+/// Constants of the particle that the acinus needs.
+struct AcinarParticle {
+  double settling = 0;    ///< terminal settling speed [m/s], >= 0 (0 without gravity)
+  double diffusion = 0;   ///< Brownian diffusion coefficient [m^2/s], >= 0
+  double relaxation = 0;  ///< relaxation time tau [s] (Stokes number at the duct bifurcations)
+};
+
 class AcinarModel {
  public:
-  /// Build the reference acinus. Throws InputError if the duct lumens alone exceed the acinus volume.
-  explicit AcinarModel(const AcinarOptions& opts);
+  /// Impaction probability at a duct bifurcation from (Stokes number, Reynolds number, angle [rad]).
+  using Impaction = std::function<double(double, double, double)>;
 
-  int generations() const { return int(inner_radius_.size()); }
-  double duct_length() const { return duct_length_; }          ///< [m] at the reference volume
-  double alveolar_depth() const { return alveolar_depth_; }    ///< alveolar sleeve depth h [m]
-  double alveolus_radius() const { return alveolus_radius_; }  ///< [m]
-  double reference_volume() const { return reference_volume_; }
-  double inner_radius(int k) const { return inner_radius_[k]; }
-  /// Fraction of the acinar volume proximal to the end of generation k.
-  double cumulative_fraction(int k) const { return cumulative_[k]; }
+  /// Build the reference acinus. Throws InputError for a geometry whose lumens exceed its volume.
+  explicit AcinarModel(const AcinarOptions& opts, const aerosol::AirProperties& air = {}, Impaction impaction = {});
 
-  /// Generation at structural depth chi in [0, 1].
-  int generation_at(double chi) const;
-  /// Fraction of the path length from the entrance at depth chi (for display) [-].
-  double path_fraction(double chi) const;
-  /// Deposition hazard [1/s] at depth chi of a cluster at `volume_ratio` = V(t) / V_c of its reference volume.
-  /// @param settling   terminal settling speed [m/s], >= 0
-  /// @param diffusion  Brownian diffusion coefficient [m^2/s], >= 0
-  double deposition_rate(double chi, double volume_ratio, double settling, double diffusion) const {
-    const int k = generation_at(chi);
-    const double inv_scale = 1.0 / std::cbrt(volume_ratio);
-    return sedimentation_[k] * settling * inv_scale + diffusion_[k] * diffusion * inv_scale * inv_scale;
-  }
-  /// Sedimentation coefficient a_k [1/m] (hazard = a_k v_s at the reference size) and diffusion b_k [1/m^2].
-  double sedimentation_coefficient(int k) const { return sedimentation_[k]; }
-  double diffusion_coefficient(int k) const { return diffusion_[k]; }
+  int generations() const { return int(gen_.size()); }
+  const AcinarGeneration& generation(int k) const { return gen_[std::size_t(k)]; }
+  double reference_volume() const { return volume_; }   ///< acinus volume of the geometry [m^3]
+  double path_length() const { return path_; }          ///< entrance to blind end [m]
+  double alveolar_depth() const { return depth_; }      ///< sleeve depth of a fully alveolated duct [m]
+  /// Generation holding distal volume fraction f.
+  int generation_at(double f) const;
+  /// Path length from the entrance at distal fraction f (reference state) [m].
+  double path_at(double f) const;
+  /// Distal fraction at path length x from the entrance (reference state), x clamped to [0, L].
+  double fraction_at_path(double x) const;
+
+  /// The state of a particle entering the acinus for the first time (draws the threshold).
+  AcinarState enter(Rng& rng) const;
+  /// Re-entry after an excursion into the terminal airway: back at the entrance, in the lumen; the
+  /// hazard, diffusion integral and threshold carry over.
+  void reenter(AcinarState& s, Rng& rng) const;
+
+  /// Advance the particle from t0 to at most t1 while the cluster volume goes linearly from v0 to v1
+  /// (one flow interval). `v_ref` is the cluster's reference volume (its geometry scale 1).
+  /// Returns Deposit or Exit (leaves through the entrance on exhalation) with the time in `t_event`,
+  /// or Continue at t1.
+  AcinarEvent advance(AcinarState& s, double t0, double t1, double v0, double v1, double v_ref,
+                      const AcinarParticle& p, Rng& rng, double& t_event) const;
+
+  /// Survival of a uniform start in an absorbing cylinder, S(theta) = sum 4/j_n^2 exp(-j_n^2 theta).
+  static double cylinder_survival(double theta);
+  /// Sedimentation probability in a duct of radius R at inclination phi after t (Heyder & Gebhart 1977).
+  static double heyder_gebhart(double settling, double time, double cos_tilt, double radius);
 
  private:
-  double reference_volume_, duct_length_, alveolar_depth_, alveolus_radius_;
-  std::vector<double> inner_radius_, cumulative_, sedimentation_, diffusion_;
+  void draw_tilt(AcinarState& s, Rng& rng) const;
+  double total_hazard(const AcinarState& s) const;
+
+  std::vector<AcinarGeneration> gen_;
+  double volume_ = 0, path_ = 0, depth_ = 0;
+  double kappa_in_ = 0, kappa_out_ = 0;
+  bool deposition_ = true;
+  Impaction impaction_;
+  double air_density_ = 1.18, air_viscosity_ = 1.79e-5;
 };
 
 }  // namespace lungdose::particles

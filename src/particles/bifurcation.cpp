@@ -102,8 +102,15 @@ double chord_for_flux_fraction(double fraction) {
 double zhang1997_impaction(double stokes, double reynolds, double angle) {
   if (stokes <= 0 || reynolds <= 0) return 0.0;
   const double factor = std::cbrt(reynolds) * std::sin(angle);
-  const double p = stokes < 0.04 ? 0.000654 * std::exp(55.7 * std::pow(stokes, 0.954)) * factor
-                                 : (0.19 - 0.193 * std::exp(-9.5 * std::pow(stokes, 1.565))) * factor;
+  // The fit (Zhang, Asgharian & Anjilvel 1997) has the non-zero value 0.000654 Re^(1/3) sin(theta) at
+  // Stk = 0, an artefact of its exponential form far below the Stokes numbers it was fitted to. Below
+  // kZhangStokesFloor the law is continued linearly to zero, P = P(Stk_0) Stk / Stk_0: every inertial
+  // law is linear in Stk as Stk -> 0 (e.g. Cai & Yu 1988), and a tracer does not impact.
+  auto fit = [&](double stk) {
+    return stk < 0.04 ? 0.000654 * std::exp(55.7 * std::pow(stk, 0.954)) * factor
+                      : (0.19 - 0.193 * std::exp(-9.5 * std::pow(stk, 1.565))) * factor;
+  };
+  const double p = stokes < kZhangStokesFloor ? fit(kZhangStokesFloor) * stokes / kZhangStokesFloor : fit(stokes);
   return clamp01(p);
 }
 
@@ -216,6 +223,9 @@ double TabulatedTransfer::impaction_probability(double stokes, double, double an
     return t.probability[a * na + b];
   };
   const double p = (1 - wi) * ((1 - wj) * at(i, j) + wj * at(i, j + 1)) + wi * ((1 - wj) * at(i + 1, j) + wj * at(i + 1, j + 1));
+  // Below the table's smallest Stokes number the probability falls linearly to 0 at Stk = 0 (a tracer
+  // does not impact) instead of being clamped to the first row.
+  if (stokes < t.stokes.front()) return t.stokes.front() > 0 ? clamp01(p * std::max(stokes, 0.0) / t.stokes.front()) : clamp01(p);
   return clamp01(p);
 }
 

@@ -52,7 +52,14 @@ double chord_for_flux_fraction(double fraction);
 /// Flux fraction of a Poiseuille cross-section on the side xi > c.
 double flux_fraction_beyond(double c);
 
-/// Carinal impaction after Zhang et al. (1997), parabolic profile. Clipped to [0, 1].
+/// Smallest Stokes number at which the Zhang et al. (1997) fit is used as published; below it the law
+/// is continued linearly to zero (see zhang1997_impaction). 0.01 is below the Stokes numbers of the
+/// fit's upper-airway particles (3-10 um in generations 0-3) and the fit's own value there is already
+/// within 2x of its spurious Stk = 0 offset.
+inline constexpr double kZhangStokesFloor = 0.01;
+
+/// Carinal impaction after Zhang et al. (1997), parabolic profile, vanishing as Stk -> 0 (linear below
+/// kZhangStokesFloor). Clipped to [0, 1].
 /// @param stokes    parent Stokes number tau U / D [-]
 /// @param reynolds  parent Reynolds number rho U D / mu [-]
 /// @param angle     branching angle of the daughter [rad]

@@ -33,6 +33,8 @@ void ParticleOptions::validate() const {
   range("particles.acinus.duct_diameter_entry_mm", acinus.duct_diameter_entry, 0, 0.01, true, "mm", units::kMillimetre);
   range("particles.acinus.duct_diameter_end_mm", acinus.duct_diameter_end, 0, 0.01, true, "mm", units::kMillimetre);
   range("particles.acinus.alveolus_volume_um3", acinus.alveolus_volume, 0, 1e-10, true, "um3", 1e-18);
+  range("particles.acinus.dispersion_inspiration", acinus.dispersion_inspiration, 0, 10, false, "", 1);
+  range("particles.acinus.dispersion_expiration", acinus.dispersion_expiration, 0, 10, false, "", 1);
   if (acinus.generations < 1 || acinus.generations > 20)
     p.push_back(fmt::format("particles.acinus.generations = {} is outside [1, 20]", acinus.generations));
   if (max_steps_per_particle < 1) p.push_back("particles.max_steps = 0 is outside [1, 1e12]");

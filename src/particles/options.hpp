@@ -45,16 +45,28 @@ struct ImpactionTable {
   bool empty() const { return stokes.empty(); }
 };
 
-/// Alveolated-duct geometry of one acinus (Haefeli-Bleuer & Weibel 1988, Anat Rec 220:401; mechanics.csv)
-/// and of the alveoli (Ochs et al. 2004). It is scaled isotropically to each cluster's volume over time.
+/// Published acinar path geometries (see particles/acinus.hpp).
+enum class AcinarGeometry {
+  HaefeliBleuerWeibel,  ///< Haefeli-Bleuer & Weibel 1988: 9 generations along 8.8 mm (default)
+  Weibel17to23          ///< Weibel 1963 model A, generations 17-23
+};
+
+/// Geometry of one acinus (Haefeli-Bleuer & Weibel 1988, Anat Rec 220:401; mechanics.csv; or Weibel
+/// 1963 generations 17-23), of the alveoli (Ochs et al. 2004) and the axial mixing law (Scherer et al.
+/// 1975). It is scaled isotropically to each cluster's volume over time.
 struct AcinarOptions {
-  double reference_volume = 187e-9;      ///< acinus volume of the geometry below [m^3] (187 mm^3)
+  AcinarGeometry geometry = AcinarGeometry::HaefeliBleuerWeibel;
+  double reference_volume = 187e-9;      ///< acinus volume of the Haefeli-Bleuer & Weibel geometry [m^3] (187 mm^3)
   int generations = 9;                   ///< alveolated duct generations along the path [-], 1..20
   double path_length = 8.8e-3;           ///< entrance-to-end path length [m] (8.8 mm)
   double duct_diameter_entry = 0.5e-3;   ///< inner (lumen) duct diameter at the entrance [m]
   double duct_diameter_end = 0.27e-3;    ///< inner duct diameter at the last generation [m]
   double alveolus_volume = 4.2e-12;      ///< mean alveolar volume [m^3] (4.2e6 um^3, Ochs et al. 2004)
-  bool deposition = true;                ///< deposit by sedimentation and diffusion in the acinus
+  /// Axial dispersion D_ax = D_B + kappa |u| d of the lumen, kappa on inspiration and on expiration [-]
+  /// (Scherer et al. 1975: 1.08 and 0.37).
+  double dispersion_inspiration = 1.08;
+  double dispersion_expiration = 0.37;
+  bool deposition = true;                ///< deposit by sedimentation, diffusion and impaction in the acinus
 };
 
 struct ParticleOptions {

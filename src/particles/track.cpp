@@ -232,6 +232,7 @@ class FlowClock {
 struct ParticleConst {
   double d = 0, half_d = 0, tau = 0, diffusion = 0, sigma2 = 0, buoyancy = 1, settling = 0;
   bool brownian = false;
+  AcinarParticle acinar;  ///< what the acinus needs (settling, diffusion, relaxation time)
 };
 
 struct State {
@@ -239,9 +240,10 @@ struct State {
   double s = 0, x = 0, y = 0, vs = 0, vx = 0, vy = 0, t = 0;
   std::size_t hint = 0;
   // acinus
-  bool in_acinus = false;
+  bool in_acinus = false, visited_acinus = false;
   std::int32_t cluster = -1, last_cluster = -1;
-  double w = 0, hazard = 0, threshold = 0, entry_xi = 0, entry_eta = 0;
+  AcinarState acinus;
+  double entry_xi = 0, entry_eta = 0;
   double left_time = -kInf, no_exit_before = -kInf;
 };
 
@@ -257,6 +259,13 @@ struct Recorder {
   std::vector<std::int32_t> place;
 };
 
+/// The acinar options the tracker uses: no acinar deposition in tracer mode.
+AcinarOptions acinar_options(const ParticleOptions& o) {
+  AcinarOptions a = o.acinus;
+  a.deposition = a.deposition && o.deposition;
+  return a;
+}
+
 class Tracker {
  public:
   Tracker(const tree::AirwayTree& tree, const flow::FlowSolution& flow, const aerosol::InhaledParticles& p,
@@ -268,7 +277,11 @@ class Tracker {
         transfer_(transfer),
         geom_(build_geometry(tree, opts.gravity ? gravity : Vec3{})),
         clock_(flow, opts.flow_change_tolerance, opts.max_step),
-        acinus_(opts.acinus),
+        acinus_(acinar_options(opts), opts.air,
+                [this](double stokes, double reynolds, double angle) {
+                  // Daughter/parent radius 2^(-1/3) (Murray's law) for the laws that use it.
+                  return impaction_ ? transfer_.impaction_probability(stokes, reynolds, angle, 0.7937) : 0.0;
+                }),
         gravity_magnitude_(opts.gravity ? norm(gravity) : 0.0),
         t_end_(clock_.end()) {
     impaction_ = o_.deposition;  // a transfer without impaction returns probability 0
@@ -290,6 +303,9 @@ class Tracker {
     c.buoyancy = 1.0 - o_.air.density / p_.density;
     c.settling = c.tau * gravity_magnitude_ * c.buoyancy;
     c.brownian = o_.brownian && c.d <= o_.brownian_max_diameter;
+    // In the acinus diffusion acts at every size (it is a deposition rate there, not a random walk of
+    // the particle's 3D position), unless Brownian motion is switched off.
+    c.acinar = AcinarParticle{c.settling, o_.brownian ? c.diffusion : 0.0, c.tau};
     return c;
   }
   Vec3 global(const State& st) const {
@@ -670,9 +686,7 @@ void Tracker::track(std::size_t id, Outcomes& out, Counters& cnt, Recorder* rec)
       const auto& G = geom_[st.airway];
       const Vec3 end = G.origin + G.length * G.axis;
       const Vec3 centre = std::size_t(st.cluster) < tree_.cluster_position.size() ? tree_.cluster_position[st.cluster] : end;
-      const double v = clock_.volume(st.cluster, st.t, st.hint);
-      const double chi = v > st.w ? 1.0 - st.w / v : 0.0;
-      rec->position.push_back(end + acinus_.path_fraction(chi) * (centre - end));
+      rec->position.push_back(end + (acinus_.path_at(st.acinus.f) / acinus_.path_length()) * (centre - end));
       rec->place.push_back(-(st.cluster + 2));
     } else {
       rec->position.push_back(global(st));
@@ -720,46 +734,26 @@ void Tracker::track(std::size_t id, Outcomes& out, Counters& cnt, Recorder* rec)
         finish(Fate::Airborne, t0, st.airway, c, pos, kNoIndex);
         return;
       }
+      // One step over which the cluster volume is taken as linear in time (bounded like the airway steps
+      // by the tracheal flow's change), advanced by the acinar model (particles/acinus.hpp).
       const std::size_t i0 = clock_.interval(t0, st.hint);
       st.hint = i0;
-      double dt = std::min({o_.max_step, t_end_ - t0, clock_.step_limit(i0) - t0});
-      dt = std::max(dt, 1e-12);
-      bool exiting = false;
-      if (clock_.volume(c, t0 + dt, i0) < st.w && t0 + dt > st.no_exit_before) {
-        // First time the cluster's volume falls below w (piecewise linear between samples).
-        double ta = std::max(t0, st.no_exit_before), tb = t0 + dt;
-        double va = clock_.volume(c, ta, i0);
-        std::size_t j = clock_.interval(ta, i0) + 1;
-        while (j < clock_.samples() && clock_.sample_time(j) < tb) {
-          const double vj = clock_.volume(c, clock_.sample_time(j), j);
-          if (vj < st.w) { tb = clock_.sample_time(j); break; }
-          ta = clock_.sample_time(j);
-          va = vj;
-          ++j;
-        }
-        const double vb = clock_.volume(c, tb, i0);
-        const double f = va > vb ? (va - st.w) / (va - vb) : 1.0;
-        const double tx = va < st.w ? ta : ta + std::clamp(f, 0.0, 1.0) * (tb - ta);
-        dt = std::max(tx - t0, 0.0);
-        exiting = true;
+      const double t1 = std::max(std::min({t0 + o_.max_step, t_end_, clock_.step_limit(i0)}), t0 + 1e-12);
+      const double v0 = clock_.volume(c, t0, i0), v1 = clock_.volume(c, t1, i0);
+      double te = t1;
+      const AcinarEvent ev = acinus_.advance(st.acinus, t0, t1, v0, v1, reference_volume(c), pc.acinar, rng, te);
+      if (ev == AcinarEvent::Deposit) {
+        alveolar(te);
+        return;
       }
-      if (o_.deposition && o_.acinus.deposition) {
-        const double vref = reference_volume(c);
-        auto rate = [&](double t) {
-          const double v = std::max(clock_.volume(c, t, i0), 1e-30);
-          const double chi = v > st.w ? 1.0 - st.w / v : 0.0;
-          return acinus_.deposition_rate(chi, v / vref, pc.settling, pc.diffusion);
-        };
-        const double dh = dt * (rate(t0) + 4.0 * rate(t0 + 0.5 * dt) + rate(t0 + dt)) / 6.0;
-        if (st.hazard + dh >= st.threshold) {
-          const double f = dh > 0 ? (st.threshold - st.hazard) / dh : 0.0;
-          alveolar(t0 + f * dt);
-          return;
-        }
-        st.hazard += dh;
+      if (ev == AcinarEvent::Exit && te <= st.no_exit_before) {
+        // Re-entered against the outflow less than kReentryGuard ago: it waits at the entrance.
+        st.t = std::max(te, std::min(t1, st.no_exit_before));
+        record();
+        continue;
       }
-      st.t = t0 + dt;
-      if (exiting) {
+      st.t = te;
+      if (ev == AcinarEvent::Exit) {
         // Carried back into the terminal airway at the point of the section it came in through.
         const auto& G = geom_[st.airway];
         const double reff = std::max(G.radius - pc.half_d, 0.0);
@@ -805,9 +799,9 @@ void Tracker::track(std::size_t id, Outcomes& out, Counters& cnt, Recorder* rec)
           }
           if (reentry) st.no_exit_before = st.t + kReentryGuard;
           st.in_acinus = true;
-          st.w = clock_.volume(st.cluster, st.t, st.hint);
-          st.hazard = 0;
-          st.threshold = -std::log(rng.uniform());
+          if (st.visited_acinus) acinus_.reenter(st.acinus, rng);
+          else st.acinus = acinus_.enter(rng);
+          st.visited_acinus = true;
           st.entry_xi = st.x / G.radius;
           st.entry_eta = st.y / G.radius;
         } else if (!transfer_distal(st, pc, rng)) {

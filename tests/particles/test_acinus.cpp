@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/rng.hpp"
 #include "fixtures.hpp"
 #include "particles/acinus.hpp"
 #include "particles/physics.hpp"
@@ -15,27 +16,192 @@ using namespace lungdose::particles;
 
 TEST(AcinarModel, GeometryFillsTheHaefeliBleuerWeibelAcinus) {
   const AcinarModel m(AcinarOptions{});
-  EXPECT_EQ(m.generations(), 9);
-  EXPECT_NEAR(m.duct_length() * 9, 8.8e-3, 1e-12);
-  EXPECT_NEAR(m.inner_radius(0), 0.25e-3, 1e-15);
-  EXPECT_NEAR(m.inner_radius(8), 0.135e-3, 1e-15);
-  EXPECT_NEAR(m.cumulative_fraction(8), 1.0, 1e-12);
-  // The alveolar sleeve that fills 187 mm^3: outer duct diameter ~0.7 mm (mechanics.csv note).
-  const double outer = 2 * (m.inner_radius(8) + m.alveolar_depth());
-  std::printf("[acinus] alveolar depth %.3f mm, outer diameter at the end %.3f mm, alveolus radius %.3f mm\n",
-              m.alveolar_depth() * 1e3, outer * 1e3, m.alveolus_radius() * 1e3);
+  ASSERT_EQ(m.generations(), 9);
+  EXPECT_NEAR(m.path_length(), 8.8e-3, 1e-12);
+  EXPECT_NEAR(m.generation(0).lumen_radius, 0.25e-3, 1e-15);
+  EXPECT_NEAR(m.generation(8).lumen_radius, 0.135e-3, 1e-15);
+  EXPECT_NEAR(m.reference_volume(), 187e-9, 1e-15);
+  EXPECT_DOUBLE_EQ(m.generation(0).f_start, 1.0);
+  EXPECT_DOUBLE_EQ(m.generation(8).f_end, 0.0);
+  // The alveolar sleeve that fills 187 mm^3: outer duct diameter ~0.7 mm (Haefeli-Bleuer & Weibel 1988).
+  const double outer = 2 * m.generation(8).outer_radius;
+  std::printf("[acinus] sleeve depth %.3f mm, outer diameter at the end %.3f mm, lumen share of the volume %.3f\n",
+              m.alveolar_depth() * 1e3, outer * 1e3, 1.0 / m.generation(4).gamma);
   EXPECT_GT(outer, 0.6e-3);
   EXPECT_LT(outer, 0.8e-3);
-  EXPECT_NEAR(m.alveolus_radius(), 100e-6, 1e-6);  // 4.2e6 um^3 (Ochs et al. 2004)
   // Most of the volume is distal: the first generation holds < 1 %.
-  EXPECT_LT(m.cumulative_fraction(0), 0.01);
-  // Rates: linear in v_s and D, faster in a smaller acinus.
-  const double r1 = m.deposition_rate(0.5, 187e-9, 1e-4, 0), r2 = m.deposition_rate(0.5, 187e-9 / 8, 1e-4, 0);
-  EXPECT_NEAR(r2 / r1, 2.0, 1e-12);
+  EXPECT_GT(m.generation(0).f_end, 0.99);
+  for (int k = 0; k < m.generations(); ++k) EXPECT_GT(m.generation(k).gamma, 1.0);
+  // Path coordinate and distal fraction invert each other.
+  for (double f : {1.0, 0.999, 0.9, 0.5, 0.1, 0.01}) EXPECT_NEAR(m.fraction_at_path(m.path_at(f)), f, 1e-12);
   AcinarOptions bad;
   bad.path_length = 0.05;
   bad.duct_diameter_entry = bad.duct_diameter_end = 2e-3;
   EXPECT_THROW(AcinarModel{bad}, InputError);
+}
+
+TEST(AcinarModel, Weibel17to23GeometryFollowsModelA) {
+  AcinarOptions o;
+  o.geometry = AcinarGeometry::Weibel17to23;
+  const AcinarModel m(o);
+  ASSERT_EQ(m.generations(), 7);
+  EXPECT_NEAR(m.path_length(), (0.141 + 0.117 + 0.099 + 0.083 + 0.070 + 0.059 + 0.050) * 1e-2, 1e-12);
+  EXPECT_NEAR(m.generation(3).lumen_radius, 0.5 * 0.045e-2, 1e-15);  // generation 20
+  EXPECT_NEAR(m.alveolar_depth(), 200e-6, 1e-6);                      // one alveolus of 4.2e6 um^3 deep
+  // Respiratory bronchioles partly alveolated: the sleeve grows along generations 17-20.
+  EXPECT_LT(m.generation(0).gamma, m.generation(3).gamma);
+}
+
+TEST(AcinarModel, CylinderDiffusionSeriesMatchesItsShortTimeExpansionAndLimits) {
+  // S(theta) = sum 4/j_n^2 exp(-j_n^2 theta): S(0) = 1 (sum 4/j_n^2 = 1), long times the first mode,
+  // short times 1 - 4 sqrt(theta/pi) + theta (Crank 1975): both branches agree where they meet.
+  EXPECT_NEAR(AcinarModel::cylinder_survival(0), 1.0, 1e-12);
+  const double a = AcinarModel::cylinder_survival(2e-3 * (1 - 1e-10)), b = AcinarModel::cylinder_survival(2e-3 * (1 + 1e-10));
+  EXPECT_NEAR(a, b, 2e-6);  // the expansion's next term is O(theta^2)
+  EXPECT_NEAR(AcinarModel::cylinder_survival(1e-3), 1 - 4 * std::sqrt(1e-3 / M_PI) + 1e-3, 2e-5);
+  // Monotone decreasing.
+  double prev = 1.0;
+  for (double th = 1e-5; th < 3; th *= 1.3) {
+    const double v = AcinarModel::cylinder_survival(th);
+    EXPECT_LT(v, prev) << th;
+    prev = v;
+  }
+  const double j1 = 2.404825557695773;
+  EXPECT_NEAR(AcinarModel::cylinder_survival(1.0), 4 / (j1 * j1) * std::exp(-j1 * j1), 1e-6);
+}
+
+namespace {
+/// Hold a particle in one generation of a breath-holding acinus for `hold` s and return whether it deposited.
+bool held_deposits(const AcinarModel& m, int k, double hold, const AcinarParticle& p, double cos_tilt, Rng& rng) {
+  AcinarState s = m.enter(rng);
+  s.generation = k;
+  s.f = 0.5 * (m.generation(k).f_start + m.generation(k).f_end);
+  s.cos_tilt = cos_tilt;
+  double te = 0;
+  return m.advance(s, 0, hold, 187e-9, 187e-9, 187e-9, p, rng, te) == AcinarEvent::Deposit;
+}
+}  // namespace
+
+TEST(AcinarModel, SedimentationInAHeldDuctFollowsHeyderGebhart) {
+  AcinarOptions o;
+  o.dispersion_inspiration = o.dispersion_expiration = 0;
+  const AcinarModel m(o);
+  const int k = 4;
+  const double R = m.generation(k).outer_radius;
+  const AcinarParticle p{1e-4, 0, 0};  // v_s = 0.1 mm/s, no diffusion
+  Rng rng(7, 1);
+  const int n = 20000;
+  for (double hold : {0.5, 2.0, 6.0}) {
+    for (double c : {1.0, 0.5}) {
+      int dep = 0;
+      for (int i = 0; i < n; ++i) dep += held_deposits(m, k, hold, p, c, rng);
+      const double expected = AcinarModel::heyder_gebhart(p.settling, hold, c, R);
+      const double sigma = std::sqrt(expected * (1 - expected) / n);
+      std::printf("[acinus] sedimentation, hold %.1f s, cos %.1f: %.4f vs Heyder & Gebhart %.4f\n", hold, c,
+                  double(dep) / n, expected);
+      EXPECT_NEAR(double(dep) / n, expected, 4 * sigma + 1e-3);
+    }
+  }
+}
+
+TEST(AcinarModel, DiffusionInAHeldDuctFollowsTheCylinderSolution) {
+  AcinarOptions o;
+  o.dispersion_inspiration = o.dispersion_expiration = 0;
+  const AcinarModel m(o);
+  const int k = 6;
+  const double R = m.generation(k).outer_radius;
+  const double D = 2.4e-10;  // 0.2 um particle
+  const AcinarParticle p{0, D, 0};
+  Rng rng(8, 1);
+  const int n = 20000;
+  for (double hold : {0.2, 2.0, 20.0}) {
+    int dep = 0;
+    for (int i = 0; i < n; ++i) dep += held_deposits(m, k, hold, p, 1.0, rng);
+    const double expected = 1 - AcinarModel::cylinder_survival(D * hold / (R * R));
+    const double sigma = std::sqrt(expected * (1 - expected) / n);
+    std::printf("[acinus] diffusion, hold %.1f s: %.4f vs cylinder solution %.4f\n", hold, double(dep) / n, expected);
+    EXPECT_NEAR(double(dep) / n, expected, 4 * sigma + 1e-3);
+  }
+}
+
+TEST(AcinarModel, LumenGasRunsDeeperThanTheVolumeCoordinateAndAlveoliTakeOnlyTheirExpansion) {
+  AcinarOptions o;
+  o.deposition = false;
+  o.dispersion_inspiration = o.dispersion_expiration = 0;
+  const AcinarModel m(o);
+  Rng rng(9, 1);
+  // Inhale from 187 to 224.4 mm^3 (+20 %) in 2 s, one step.
+  const double v0 = 187e-9, v1 = 1.2 * v0;
+  const int n = 20000;
+  int in_sleeve = 0;
+  double mean_f_lumen = 0;
+  int lumen = 0;
+  for (int i = 0; i < n; ++i) {
+    AcinarState s = m.enter(rng);
+    double te = 0;
+    ASSERT_EQ(m.advance(s, 0, 2, v0, v1, v0, AcinarParticle{}, rng, te), AcinarEvent::Continue);
+    if (s.in_sleeve) ++in_sleeve;
+    else { mean_f_lumen += s.f; ++lumen; }
+  }
+  mean_f_lumen /= std::max(lumen, 1);
+  // A volume coordinate (gas well mixed over lumen and sleeve) would sit at F = v0 / v1 = 0.833; lumen gas
+  // runs deeper (smaller F), and the alveoli take at most their expansion: well under half of the particles.
+  std::printf("[acinus] +20 %% breath: %.3f of the particles in the alveolar sleeve, lumen particles at F = %.3f\n",
+              double(in_sleeve) / n, mean_f_lumen);
+  EXPECT_LT(mean_f_lumen, v0 / v1);
+  EXPECT_GT(double(in_sleeve) / n, 0.05);
+  EXPECT_LT(double(in_sleeve) / n, 0.6);
+}
+
+TEST(AcinarModel, TracerFlowIsReversibleWithoutMixing) {
+  AcinarOptions o;
+  o.deposition = false;
+  o.dispersion_inspiration = o.dispersion_expiration = 0;
+  const AcinarModel m(o);
+  Rng rng(10, 1);
+  const double v0 = 187e-9, v1 = 1.3 * v0;
+  for (int i = 0; i < 2000; ++i) {
+    AcinarState s = m.enter(rng);
+    double te = 0;
+    // Enter at v0 * 1.05 on the way up, inhale to v1, then exhale back: out exactly at v = 1.05 v0.
+    const double ve = 1.05 * v0;
+    ASSERT_EQ(m.advance(s, 1, 3, ve, v1, v0, AcinarParticle{}, rng, te), AcinarEvent::Continue);
+    ASSERT_EQ(m.advance(s, 3, 5, v1, v0, v0, AcinarParticle{}, rng, te), AcinarEvent::Exit);
+    const double v_exit = v1 + (v0 - v1) * (te - 3) / 2;
+    ASSERT_NEAR(v_exit, ve, 1e-9 * v0);
+  }
+}
+
+TEST(AcinarModel, DispersionSpreadsABolusAndKeepsSomeParticlesBehind) {
+  // A bolus entering at mid-inspiration of a +30 % breath: without mixing it leaves exactly when the
+  // volume is back at its entry volume (TracerFlowIsReversibleWithoutMixing); with the Scherer et al.
+  // (1975) dispersion its exit volumes spread and a few particles are still in the acinus at the end.
+  const AcinarModel m(AcinarOptions{});
+  Rng rng(11, 1);
+  const double v0 = 187e-9, v1 = 1.3 * v0, ve = 1.15 * v0;
+  const int n = 5000;
+  int stayed = 0;
+  double sum = 0, sum2 = 0;
+  const AcinarParticle p{0, 0, 0};
+  auto vol = [&](double t) { return t < 2 ? v0 + (v1 - v0) * t / 2 : v1 + (v0 - v1) * (t - 2) / 2; };
+  for (int i = 0; i < n; ++i) {
+    AcinarState s = m.enter(rng);
+    double te = 0;
+    bool out = false;
+    for (double t = 1.0; t < 3.999 && !out; t += 0.1)
+      out = m.advance(s, t, t + 0.1, vol(t), vol(t + 0.1), v0, p, rng, te) == AcinarEvent::Exit;
+    if (!out) { ++stayed; continue; }
+    const double x = vol(te) / ve - 1;
+    sum += x;
+    sum2 += x * x;
+  }
+  const int left = n - stayed;
+  const double sd = std::sqrt(sum2 / left - (sum / left) * (sum / left));
+  std::printf("[acinus] bolus at mid-inspiration: exit volume / entry volume - 1 = %.4f +- %.4f; %.3f still in the acinus\n",
+              sum / left, sd, double(stayed) / n);
+  EXPECT_GT(sd, 1e-3);
+  EXPECT_GT(double(stayed) / n, 0.001);
+  EXPECT_LT(double(stayed) / n, 0.3);
 }
 
 namespace {

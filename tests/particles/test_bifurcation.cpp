@@ -125,6 +125,40 @@ TEST(Impaction, ZhangTracksKimDataAtReynolds1000And35Degrees) {
   EXPECT_EQ(zhang1997_impaction(0.1, 1000, 0.0), 0.0);
 }
 
+TEST(Impaction, EveryLawVanishesAsStokesGoesToZero) {
+  // Zhang's fit has 0.000654 Re^(1/3) sin(theta) at Stk = 0; below kZhangStokesFloor it is continued
+  // linearly to zero, continuous at the floor.
+  const double angle = 35 * M_PI / 180;
+  EXPECT_EQ(zhang1997_impaction(0, 1000, angle), 0.0);
+  EXPECT_LT(zhang1997_impaction(1e-6, 1000, angle), 1e-6);
+  EXPECT_NEAR(zhang1997_impaction(kZhangStokesFloor * (1 - 1e-9), 1000, angle),
+              zhang1997_impaction(kZhangStokesFloor, 1000, angle), 1e-9);
+  EXPECT_NEAR(zhang1997_impaction(0.5 * kZhangStokesFloor, 1000, angle),
+              0.5 * zhang1997_impaction(kZhangStokesFloor, 1000, angle), 1e-12);
+  EXPECT_LT(cai_yu1988_impaction(1e-6, angle, 0.8), 1e-4);
+  // A table starting above Stk = 0 falls linearly to 0 below its first row instead of being clamped.
+  ImpactionTable t;
+  t.stokes = {0.02, 0.2};
+  t.angle = {0, M_PI / 2};
+  t.probability = {0.1, 0.1, 0.5, 0.5};
+  const TabulatedTransfer tab(t);
+  EXPECT_NEAR(tab.impaction_probability(0.01, 0, 0.5, 0.8), 0.05, 1e-12);
+  EXPECT_EQ(tab.impaction_probability(0, 0, 0.5, 0.8), 0.0);
+  EXPECT_NEAR(tab.impaction_probability(0.02, 0, 0.5, 0.8), 0.1, 1e-12);
+}
+
+TEST(BifurcationTracking, ATenNanometreTracerLosesNothingAtCarinas) {
+  // 4-generation symmetric tree at 300 mL/s: Stk ~ 1e-8 for 10 nm particles.
+  const auto tree = fixtures::symmetric_tree(4, 9e-3, 0.12, 0.6, 400e-6);
+  const auto q = fixtures::breath(300e-6, 1.8, 500e-6, 1.4, 0.2, 0);
+  const auto flow = fixtures::flow_from_trachea(tree, fixtures::time_axis(3.5, 0.01), q);
+  ParticleOptions o;
+  const auto out = track_particles(tree, flow, fixtures::monodisperse(5000, 10e-9, 0.1, 1.5), o, {0, 0, -9.81}, 5, nullptr);
+  const auto c = out.counts();
+  std::printf("[carina] 10 nm: carina %llu of %zu\n", (unsigned long long)c[int(Fate::Carina)], out.size());
+  EXPECT_EQ(c[int(Fate::Carina)], 0u);
+}
+
 TEST(Impaction, CaiYuIsLinearInStokesAndBelowKimAtLargeStokes) {
   const double p1 = cai_yu1988_impaction(0.05, 0.6, 0.8), p2 = cai_yu1988_impaction(0.1, 0.6, 0.8);
   EXPECT_NEAR(p2, 2 * p1, 1e-12);

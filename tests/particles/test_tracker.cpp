@@ -161,14 +161,15 @@ TEST(Determinism, SlicesOfTheParticleSetGiveTheSameOutcomesAsTheWhole) {
 }
 
 TEST(Reversibility, TracersInhaledAndExhaledByTheSameVolumeLeaveTheTrachea) {
-  // Tracer mode, no gravity or diffusion: the flow-divider maps are bijections and the acinar volume
-  // coordinate returns with the gas, so every particle retraces its way and leaves by the trachea,
-  // the last inhaled (dead-space gas) first.
+  // Tracer mode, no gravity, diffusion or acinar mixing: the flow-divider maps are bijections and the
+  // acinar lumen and alveolar flows are reversible, so every particle retraces its way and leaves by the
+  // trachea, the last inhaled (dead-space gas) first.
   const auto tree = fixtures::symmetric_tree(6, 9e-3, 0.12, 0.6, 200e-6);
   ParticleOptions o;
   o.deposition = false;
   o.gravity = false;
   o.brownian = false;
+  o.acinus.dispersion_inspiration = o.acinus.dispersion_expiration = 0;
   const double tin = 2.0;
   const auto q = [tin](double t) {  // inhale then exhale the same volume, mirror-symmetric in time
     const double x = t < tin ? t : 2 * tin - t;

@@ -14,4 +14,15 @@ namespace lungdose::aerosol {
 /// @return efficiency in [0, 1)
 double mouth_throat_efficiency(double aerodynamic_diameter, double mean_flow, double tidal_volume);
 
+/// Diffusional (thermodynamic) mouth-throat deposition on inhalation, the ICRP 66 (1994, Annex D) ET2
+/// mouth filter: eta_th = 1 - exp(-9 sqrt(D Q^-0.25)), D in cm^2/s, Q in cm^3/s. It matters below
+/// ~0.1 um (0.4 at 20 nm and 250 cm^3/s) and is < 0.003 above 1 um.
+/// @param diffusion  Brownian diffusion coefficient of the particle [m^2/s], >= 0
+/// @param mean_flow  mean inspiratory flow Q [m^3/s], > 0
+double mouth_throat_diffusion_efficiency(double diffusion, double mean_flow);
+
+/// Total mouth-throat efficiency, ICRP 66's combination of the two: sqrt(eta_ae^2 + eta_th^2), at most 1.
+double mouth_throat_total_efficiency(double aerodynamic_diameter, double diffusion, double mean_flow,
+                                     double tidal_volume);
+
 }  // namespace lungdose::aerosol

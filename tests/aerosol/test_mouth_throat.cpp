@@ -49,3 +49,18 @@ TEST(MouthThroat, FilterRemovesExpectedFractionAndCanBeDisabled) {
   o.mouth_throat_filter = false;
   EXPECT_EQ(aerosol::make_particles(o, 0, b, 7, n).mouth_throat_count(), 0u);
 }
+
+TEST(MouthThroat, DiffusionalTermFollowsIcrp66AndMattersOnlyForUltrafineParticles) {
+  // ICRP 66 ET2 mouth, thermodynamic: 1 - exp(-9 sqrt(D Q^-0.25)), D [cm^2/s], Q [cm^3/s].
+  // 20 nm at 37 degC: D ~ 1.37e-2 cm^2/s (slip-corrected Stokes-Einstein).
+  const double d20 = 1.37e-6;  // m^2/s
+  const double expected = 1 - std::exp(-9 * std::sqrt(1.37e-2 * std::pow(250.0, -0.25)));
+  EXPECT_NEAR(aerosol::mouth_throat_diffusion_efficiency(d20, 250e-6), expected, 1e-12);
+  EXPECT_NEAR(expected, 0.40, 0.02);
+  // 1 um (D ~ 2.8e-11 m^2/s): negligible next to impaction; the combination is sqrt(ae^2 + th^2).
+  const double th1 = aerosol::mouth_throat_diffusion_efficiency(2.8e-11, 250e-6);
+  EXPECT_LT(th1, 0.003);
+  const double ae5 = aerosol::mouth_throat_efficiency(5e-6, 300e-6, 1000e-6);
+  EXPECT_NEAR(aerosol::mouth_throat_total_efficiency(5e-6, 5e-12, 300e-6, 1000e-6), ae5, 1e-4);
+  EXPECT_NEAR(aerosol::mouth_throat_total_efficiency(20e-9, d20, 250e-6, 1000e-6), expected, 1e-3);
+}

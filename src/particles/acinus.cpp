@@ -166,10 +166,6 @@ void AcinarModel::reenter(AcinarState& s, Rng& rng) const {
   draw_tilt(s, rng);
 }
 
-double AcinarModel::total_hazard(const AcinarState& s) const {
-  return s.hazard - std::log(std::max(cylinder_survival(s.theta), 1e-300));
-}
-
 AcinarEvent AcinarModel::advance(AcinarState& s, double t0, double t1, double v0, double v1, double v_ref,
                                  const AcinarParticle& p, Rng& rng, double& t_event) const {
   const double rate = t1 > t0 ? (v1 - v0) / (t1 - t0) : 0.0;  // dV/dt [m^3/s], constant over the interval
@@ -223,10 +219,13 @@ AcinarEvent AcinarModel::advance(AcinarState& s, double t0, double t1, double v0
       const double i0 = inv_scale(va), im = inv_scale(0.5 * (va + vb)), i1 = inv_scale(vb);
       const double int_inv_s = dt * (i0 + 4 * im + i1) / 6.0;             // integral of dt / s
       const double int_inv_s2 = dt * (i0 * i0 + 4 * im * im + i1 * i1) / 6.0;  // integral of dt / s^2
-      const double h_before = total_hazard(s);
+      const double h_before = s.hazard + s.diffusion_hazard;
       s.hazard += 2.0 * p.settling * s.cos_tilt / (kPi * G.outer_radius) * int_inv_s;
-      s.theta += p.diffusion / (G.outer_radius * G.outer_radius) * int_inv_s2;
-      const double h_after = total_hazard(s);
+      if (p.diffusion > 0) {
+        s.theta += p.diffusion / (G.outer_radius * G.outer_radius) * int_inv_s2;
+        s.diffusion_hazard = -std::log(std::max(cylinder_survival(s.theta), 1e-300));
+      }
+      const double h_after = s.hazard + s.diffusion_hazard;
       if (h_after >= s.threshold) {
         const double w = h_after > h_before ? (s.threshold - h_before) / (h_after - h_before) : 0.0;
         t_event = t + std::clamp(w, 0.0, 1.0) * dt;
@@ -255,7 +254,7 @@ AcinarEvent AcinarModel::advance(AcinarState& s, double t0, double t1, double v0
           if (pi > 0) {
             if (pi >= 1.0) { t_event = t; return AcinarEvent::Deposit; }
             s.hazard += -std::log1p(-pi);
-            if (total_hazard(s) >= s.threshold) { t_event = t; return AcinarEvent::Deposit; }
+            if (s.hazard + s.diffusion_hazard >= s.threshold) { t_event = t; return AcinarEvent::Deposit; }
           }
         }
         ++s.generation;

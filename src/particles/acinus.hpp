@@ -77,6 +77,7 @@ struct AcinarState {
   double cos_tilt = 1;        ///< cos of the current duct's inclination to the horizontal
   double hazard = 0;          ///< sedimentation + impaction hazard so far [-] (all visits)
   double theta = 0;           ///< diffusion time integral of D dt / R^2 so far [-] (all visits)
+  double diffusion_hazard = 0;  ///< -ln S(theta), kept with theta [-]
   double threshold = 0;       ///< Exp(1) deposition threshold (drawn at the first entry)
 };
 
@@ -130,7 +131,6 @@ class AcinarModel {
 
  private:
   void draw_tilt(AcinarState& s, Rng& rng) const;
-  double total_hazard(const AcinarState& s) const;
 
   std::vector<AcinarGeneration> gen_;
   double volume_ = 0, path_ = 0, depth_ = 0;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 #include "aerosol/aerosol.hpp"
 #include "analysis/metrics.hpp"
@@ -160,7 +161,15 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   // Stage 2: airway tree.
   sw = Stopwatch();
   tree::TreeStats tstats;
-  const auto airways = tree::build_tree(subject, cfg.tree, cfg.run.seed, &tstats);
+  std::optional<tree::CentralAirways> imported;
+  tree::CentrelineImportReport import_report;
+  if (!cfg.tree.central_airways.empty()) {
+    fs::path p(cfg.tree.central_airways);
+    if (p.is_relative() && !cfg.tree.case_dir.empty()) p = fs::path(cfg.tree.case_dir) / p;
+    imported = tree::read_central_airways(p.string(), cfg.tree.central_airways_unit, &import_report);
+  }
+  const auto airways = tree::build_tree(subject, cfg.tree, cfg.run.seed, &tstats, imported ? &*imported : nullptr,
+                                        imported ? &import_report : nullptr);
   timings["tree"] = sw.seconds();
   manifest["tree"] = tree::tree_stats_json(airways, tstats, subject);
   if (root) {

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
@@ -19,7 +18,8 @@ namespace lungdose::tree {
 
 using namespace lungdose::units;
 
-AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts, std::uint64_t seed, TreeStats* stats) {
+AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts, std::uint64_t seed, TreeStats* stats,
+                      const CentralAirways* imported, const CentrelineImportReport* import_report) {
   const Stopwatch total;
   opts.validate();
   TreeStats st;
@@ -28,14 +28,17 @@ AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts,
 
   Stopwatch sw;
   CentralAirways central;
-  if (opts.central_airways.empty()) {
+  if (!imported) {
+    LD_ASSERT(opts.central_airways.empty(),
+              "tree.central_airways = '{}' is set but no imported airways were passed to build_tree (io reads the file)",
+              opts.central_airways);
     central = fit_central_airways(subject, opts, &st.fit);
     st.template_fitted = true;
   } else {
-    std::filesystem::path p(opts.central_airways);
-    if (p.is_relative() && !opts.case_dir.empty()) p = std::filesystem::path(opts.case_dir) / p;
-    central = read_central_airways(p.string(), opts.central_airways_unit);
+    central = *imported;
     assign_central_lobes(central, subject);
+    st.imported = true;
+    if (import_report) st.import = *import_report;
   }
   st.central_source = central.source;
   st.central_airways = central.airway_count();
@@ -230,6 +233,14 @@ nlohmann::json tree_stats_json(const AirwayTree& t, const TreeStats& st, const g
                     {"ratio_min", round_to(st.diameter_ratio_min, 4)},
                     {"ratio_max", round_to(st.diameter_ratio_max, 4)}};
   j["central"] = {{"source", st.central_source}};
+  if (st.imported) {
+    const auto& r = st.import;
+    j["central"]["import"] = {{"points", r.points},
+                              {"segments", r.segments},
+                              {"airways", r.airways},
+                              {"radii_adjusted", r.radii_adjusted},
+                              {"largest_child_radius_ratio", round_to(r.largest_child_ratio, 4)}};
+  }
   if (st.template_fitted) {
     const Vec3 c = st.fit.carina / kMillimetre;
     j["central"]["carina_mm"] = {round_to(c.x, 2), round_to(c.y, 2), round_to(c.z, 2)};

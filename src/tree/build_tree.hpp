@@ -20,6 +20,8 @@ struct TreeStats {
   std::string central_source;  ///< "template" or the imported file
   bool template_fitted = false;
   TemplateFit fit;  ///< valid when template_fitted
+  bool imported = false;
+  CentrelineImportReport import;  ///< valid when imported and a report was given
   std::int32_t central_airways = 0;
   std::array<std::int32_t, 5> seeds_per_lobe{};
   std::int32_t seeds = 0, seeds_consumed = 0;
@@ -37,11 +39,18 @@ struct TreeStats {
 };
 
 /// Build the airway tree of a subject.
-/// @param seed  master seed; the tree is a pure function of (subject, opts, seed), whatever the thread count.
-/// @throws InputError for invalid options, a lobe without voxels, or a bad centreline file.
+/// @param seed      master seed; the tree is a pure function of (subject, opts, seed, imported), whatever the
+///                  thread count.
+/// @param imported  central airways imported by the caller (src/io/ reads tree.central_airways and calls
+///                  central_airways_from_graph), or nullptr: fit the template. Lobes are assigned here.
+/// @param import_report  what the import changed (for tree_stats.json), or nullptr.
+/// @pre imported != nullptr when opts.central_airways is set (the tree stage reads no files).
+/// @throws InputError for invalid options, a lobe without voxels, or imported airways that do not fit the
+///         subject (a terminal outside the lungs, a lobe without a terminal).
 /// @post check_invariants(tree) holds.
 AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts, std::uint64_t seed,
-                      TreeStats* stats = nullptr);
+                      TreeStats* stats = nullptr, const CentralAirways* imported = nullptr,
+                      const CentrelineImportReport* import_report = nullptr);
 
 /// tree_stats.json: counts, terminal generation, branching angle, terminal diameter, L/D, clusters per
 /// lobe, volumes, Horsfield and Strahler ratios, timings. Units in the key names.

@@ -18,9 +18,9 @@
 ///  region's target (the region voxel nearest its centroid). A segmental bronchus always ends inside its
 ///  lobe, and its lobe is the label there.
 ///
-/// Import: centrelines with radii from a JSON node/edge file (docs/tree_import.md) or VTK XML lines
-/// (.vtp PolyData, .vtu UnstructuredGrid; a point or cell array named "radius"; ASCII or inline base64
-/// binary). Chains of degree-2 nodes are merged into one straight airway between branch points.
+/// Import (central_airways_from_graph): a centreline graph (points with radii joined by segments, read
+/// from a file or extracted from a CT airway mask in src/io/) becomes straight airways between branch
+/// points, each with the median radius of its points.
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -28,6 +28,7 @@
 
 #include "core/vec3.hpp"
 #include "geometry/subject.hpp"
+#include "tree/centreline_graph.hpp"
 #include "tree/options.hpp"
 
 namespace lungdose::tree {
@@ -63,11 +64,36 @@ struct TemplateFit {
 CentralAirways fit_central_airways(const geometry::Subject& subject, const TreeOptions& opts,
                                    TemplateFit* fit = nullptr);
 
-/// Read centrelines with radii (.json, .vtp or .vtu). Coordinates are multiplied by `length_unit`
-/// [m per file unit] unless a JSON file names its own "length_unit". Checks the file on its own: throws
-/// InputError naming the file and the field for a missing or malformed file, a radius <= 0 or larger
-/// than its parent's, a zero-length edge, a cycle, or a graph not connected to the root.
-CentralAirways read_central_airways(const std::string& path, double length_unit);
+/// What the import changed (reported in tree_stats.json and as one warning line).
+struct CentrelineImportReport {
+  std::int32_t points = 0, segments = 0, airways = 0;
+  std::int32_t radii_adjusted = 0;   ///< airways whose robust radius was lowered to the parent's
+  double largest_child_ratio = 0;    ///< largest robust child/parent radius ratio before adjustment
+  /// The airway each graph segment became part of (index into CentralAirways), for carrying
+  /// per-segment data such as names from a file.
+  std::vector<std::int32_t> segment_airway;
+};
+/// Orient from the root, merge degree-2 chains into airways (each airway a straight segment between
+/// branch points, its radius the median of its points' radii), enforce radius monotonicity within a
+/// tolerance (warn with the count), and throw InputError naming `graph.source` and the airway for a
+/// cycle, two roots / disconnected parts, or a child more than `gross_ratio` x its parent.
+///
+/// Details: an airway's radius is the median of the radii of its chain's interior (degree-2) points, or
+/// the mean of its two end points when it has none (branch points sit in the widening of a junction).
+/// A child whose median exceeds its parent's (after the parent's own adjustment) by more than a rounding
+/// slack of 1e-9 is lowered to it and counted; one spdlog warning gives the count. The root is
+/// `graph.root` or, when -1, the end point with the largest radius (most superior on ties). Names are
+/// empty. Lobes are not assigned (assign_central_lobes does that against a subject).
+/// @param gross_ratio  largest accepted child/parent ratio of median radii [-], >= 1
+/// @throws InputError for no segments, a radius <= 0 or non-finite point, a zero-length or self-joining
+///         segment, more than 100 segments at a point, a root that is not an end, a cycle, separate parts
+///         (points not connected to the root) or a gross radius violation.
+CentralAirways central_airways_from_graph(const CentrelineGraph& graph, double gross_ratio = 1.5,
+                                          CentrelineImportReport* report = nullptr);
+
+/// Read centrelines with radii (.json, .vtp or .vtu) and import them with central_airways_from_graph.
+CentralAirways read_central_airways(const std::string& path, double length_unit,
+                                    CentrelineImportReport* report = nullptr);
 
 /// Assign lobes (see CentralAirways::lobe) and check the airways against the subject: throws InputError
 /// naming `source` when a terminal airway ends outside the lungs or a lobe has no terminal airway.

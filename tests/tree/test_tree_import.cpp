@@ -205,8 +205,13 @@ TEST(TreeImport, JsonRoundTripsTheTemplate) {
   TreeOptions o;
   TreeStats st_t, st_i;
   const auto t1 = build_tree(subject(), o, 3, &st_t);
+  CentrelineImportReport rep;
+  const auto imported = read_central_airways(path, 1e-3, &rep);
   o.central_airways = path;
-  const auto t2 = build_tree(subject(), o, 3, &st_i);
+  const auto t2 = build_tree(subject(), o, 3, &st_i, &imported, &rep);
+  EXPECT_TRUE(st_i.imported);
+  EXPECT_EQ(st_i.import.airways, template_airways().airway_count());
+  EXPECT_EQ(st_i.import.radii_adjusted, 0);
   expect_tree_properties(t2, subject());
   EXPECT_EQ(st_i.central_source, path);
   EXPECT_NEAR(double(t2.airway_count()) / t1.airway_count(), 1.0, 0.01);
@@ -304,8 +309,8 @@ TEST(TreeImport, BadFilesStopWithAnInputErrorNamingFileAndField) {
   }
   {
     auto k = j;
-    k["edges"][3]["radius"] = 20.0;  // wider than its parent
-    cases.push_back({"radius increases", "bad5.json", json_text(k), "radii must not increase"});
+    k["edges"][3]["radius"] = 20.0;  // far wider than its parent: a gross violation, not noise
+    cases.push_back({"radius increases", "bad5.json", json_text(k), "x that of its parent"});
   }
   {
     auto k = j;
@@ -391,12 +396,14 @@ TEST(TreeImport, BadFilesStopWithAnInputErrorNamingFileAndField) {
   EXPECT_NE(e.find("cannot open"), std::string::npos) << e;
 }
 
-TEST(TreeImport, BuildTreeResolvesRelativePathsAgainstTheCaseDirAndReportsBadFiles) {
-  const auto path = write("relative.json", json_text(tiny_json()));
+TEST(TreeImport, BuildTreeTakesImportedAirwaysAsData) {
+  const auto ca = read_central_airways(write("as_data.json", json_text(tiny_json())), 1e-3);
   TreeOptions o;
-  o.central_airways = std::filesystem::path(path).filename().string();
-  o.case_dir = std::filesystem::path(path).parent_path().string();
-  EXPECT_NO_THROW(build_tree(subject(), o, 1));
-  o.central_airways = "missing.json";
-  EXPECT_THROW(build_tree(subject(), o, 1), InputError);
+  TreeStats st;
+  EXPECT_NO_THROW(build_tree(subject(), o, 1, &st, &ca));
+  EXPECT_TRUE(st.imported);
+  EXPECT_FALSE(st.template_fitted);
+  // The tree stage reads no files: a file name without the airways read from it is a caller's bug.
+  o.central_airways = "airways.json";
+  EXPECT_THROW(build_tree(subject(), o, 1), InternalError);
 }

@@ -21,6 +21,7 @@
 #include "flow/breathing.hpp"
 #include "flow/solve_flow.hpp"
 #include "geometry/build_subject.hpp"
+#include "io/centreline_reader.hpp"
 #include "io/deposition_output.hpp"
 #include "io/deposition_vtk.hpp"
 #include "io/report.hpp"
@@ -163,11 +164,7 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   tree::TreeStats tstats;
   std::optional<tree::CentralAirways> imported;
   tree::CentrelineImportReport import_report;
-  if (!cfg.tree.central_airways.empty()) {
-    fs::path p(cfg.tree.central_airways);
-    if (p.is_relative() && !cfg.tree.case_dir.empty()) p = fs::path(cfg.tree.case_dir) / p;
-    imported = tree::read_central_airways(p.string(), cfg.tree.central_airways_unit, &import_report);
-  }
+  if (!cfg.tree.central_airways.empty()) imported = read_central_airways(cfg.tree, &import_report);
   const auto airways = tree::build_tree(subject, cfg.tree, cfg.run.seed, &tstats, imported ? &*imported : nullptr,
                                         imported ? &import_report : nullptr);
   timings["tree"] = sw.seconds();

@@ -5,29 +5,11 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "io/base64.hpp"
 
 namespace lungdose::io {
 
 namespace {
-
-std::string base64(const unsigned char* data, std::size_t n) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((n + 2) / 3 * 4);
-  std::size_t i = 0;
-  for (; i + 2 < n; i += 3) {
-    const unsigned v = (unsigned(data[i]) << 16) | (unsigned(data[i + 1]) << 8) | data[i + 2];
-    out += t[(v >> 18) & 63]; out += t[(v >> 12) & 63]; out += t[(v >> 6) & 63]; out += t[v & 63];
-  }
-  if (i + 1 == n) {
-    const unsigned v = unsigned(data[i]) << 16;
-    out += t[(v >> 18) & 63]; out += t[(v >> 12) & 63]; out += "==";
-  } else if (i + 2 == n) {
-    const unsigned v = (unsigned(data[i]) << 16) | (unsigned(data[i + 1]) << 8);
-    out += t[(v >> 18) & 63]; out += t[(v >> 12) & 63]; out += t[(v >> 6) & 63]; out += '=';
-  }
-  return out;
-}
 
 /// VTK "binary" inline encoding: base64 of (UInt64 byte count, then the raw bytes), as one block.
 template <class T>
@@ -36,7 +18,7 @@ std::string encode(const std::vector<T>& v) {
   std::vector<unsigned char> buf(sizeof(bytes) + bytes);
   std::memcpy(buf.data(), &bytes, sizeof(bytes));
   if (bytes) std::memcpy(buf.data() + sizeof(bytes), v.data(), bytes);
-  return base64(buf.data(), buf.size());
+  return base64_encode(buf.data(), buf.size());
 }
 
 template <class T> const char* vtk_type();

@@ -22,7 +22,6 @@
 /// from a file or extracted from a CT airway mask in src/io/) becomes straight airways between branch
 /// points, each with the median radius of its points.
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -91,15 +90,8 @@ struct CentrelineImportReport {
 CentralAirways central_airways_from_graph(const CentrelineGraph& graph, double gross_ratio = 1.5,
                                           CentrelineImportReport* report = nullptr);
 
-/// Read centrelines with radii (.json, .vtp or .vtu) and import them with central_airways_from_graph.
-CentralAirways read_central_airways(const std::string& path, double length_unit,
-                                    CentrelineImportReport* report = nullptr);
-
 /// Assign lobes (see CentralAirways::lobe) and check the airways against the subject: throws InputError
 /// naming `source` when a terminal airway ends outside the lungs or a lobe has no terminal airway.
 void assign_central_lobes(CentralAirways& airways, const geometry::Subject& subject);
-
-/// The central airways in the JSON node/edge format of docs/tree_import.md (millimetres).
-nlohmann::json central_airways_to_json(const CentralAirways& airways);
 
 }  // namespace lungdose::tree

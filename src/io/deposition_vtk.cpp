@@ -109,6 +109,22 @@ PolyData deposits_polydata(const particles::Outcomes& o) {
   return p;
 }
 
+PolyData trajectories_polydata(const particles::Trajectories& t) {
+  PolyData poly;
+  poly.points = t.position;
+  std::vector<float> time(t.time.begin(), t.time.end());
+  std::vector<std::int32_t> id(t.position.size(), 0), place(t.place.begin(), t.place.end());
+  for (std::size_t k = 0; k < t.size(); ++k)
+    for (auto i = t.offset[k]; i < t.offset[k + 1]; ++i) {
+      id[std::size_t(i)] = std::int32_t(t.particle[k]);
+      if (i + 1 < t.offset[k + 1]) poly.lines.push_back({std::int32_t(i), std::int32_t(i + 1)});
+    }
+  poly.point_data.push_back({"time_s", 1, std::move(time)});
+  poly.point_data.push_back({"particle", 1, std::move(id)});
+  poly.point_data.push_back({"place", 1, std::move(place)});
+  return poly;
+}
+
 std::vector<std::filesystem::path> write_deposition_vtk(const std::filesystem::path& dir, const tree::AirwayTree& tree,
                                                         const analysis::DepositionReport& report,
                                                         const particles::Outcomes& outcomes,

@@ -10,6 +10,9 @@
 ///  - deposits.vtp: one vertex per lung deposit (fates airway_wall, carina, alveolar) at its recorded
 ///    point; point arrays fate (1 wall, 2 carina, 3 alveolar: particles::Fate), diameter_m, mass_kg,
 ///    airway, cluster.
+///  - trajectories.vtp: the recorded trajectories, one line cell per step (consecutive samples of a
+///    particle); point arrays time_s (Float32), particle (outcome index), place (airway id, or
+///    -(cluster + 2) in the acinus).
 ///  - spect_density_ng.nii.gz, spect_blurred_ng.nii.gz: deposited mass per voxel in nanograms
 ///    (1e-12 kg), unblurred and blurred to the SPECT resolution, on the subject's grid.
 #include <filesystem>
@@ -36,6 +39,9 @@ PolyData clusters_polydata(const tree::AirwayTree& tree, const analysis::Deposit
                            const flow::FlowSolution* flow = nullptr);
 /// Poly data of deposits.vtp.
 PolyData deposits_polydata(const particles::Outcomes& outcomes);
+
+/// Poly data of trajectories.vtp.
+PolyData trajectories_polydata(const particles::Trajectories& trajectories);
 
 /// Write tree.vtp, clusters.vtp and deposits.vtp into `dir` (atomically). Returns the paths.
 std::vector<std::filesystem::path> write_deposition_vtk(const std::filesystem::path& dir, const tree::AirwayTree& tree,

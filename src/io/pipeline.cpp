@@ -103,23 +103,6 @@ std::uint64_t outcome_hash(const particles::Outcomes& o) {
   return f.h;
 }
 
-/// trajectories.vtp: one polyline (as line segments) per recorded particle, with time and id per point.
-void write_trajectories(const fs::path& path, const particles::Trajectories& t) {
-  PolyData poly;
-  poly.points = t.position;
-  std::vector<float> time(t.time.begin(), t.time.end());
-  std::vector<std::int32_t> id(t.position.size(), 0), place(t.place.begin(), t.place.end());
-  for (std::size_t k = 0; k < t.size(); ++k)
-    for (auto i = t.offset[k]; i < t.offset[k + 1]; ++i) {
-      id[std::size_t(i)] = std::int32_t(t.particle[k]);
-      if (i + 1 < t.offset[k + 1]) poly.lines.push_back({std::int32_t(i), std::int32_t(i + 1)});
-    }
-  poly.point_data.push_back({"time_s", 1, std::move(time)});
-  poly.point_data.push_back({"particle", 1, std::move(id)});
-  poly.point_data.push_back({"place", 1, std::move(place)});
-  write_vtp(path.string(), poly);
-}
-
 constexpr std::size_t kOutcomeBytes =
     sizeof(particles::Fate) + 4 * sizeof(double) + 3 * sizeof(std::int32_t) + sizeof(std::int16_t) + sizeof(Vec3);
 
@@ -270,7 +253,7 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   write_deposition_vtk(out, airways, dep, outcomes, &flow);
   write_spect_images(out, spect);
   // Trajectories are recorded on the rank that tracked the particle; written for single-process runs.
-  if (outcomes.trajectories.size() > 0) write_trajectories(out / "trajectories.vtp", outcomes.trajectories);
+  if (outcomes.trajectories.size() > 0) write_vtp((out / "trajectories.vtp").string(), trajectories_polydata(outcomes.trajectories));
   ReportInputs rin;
   rin.case_info = {{"name", cfg.run.name}, {"source_file", cfg.source_file}, {"seed", cfg.run.seed},
                    {"version", LUNGDOSE_VERSION}, {"threads", info.threads}, {"timings_s", timings},

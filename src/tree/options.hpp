@@ -71,8 +71,9 @@ struct TreeOptions {
   std::array<int, 5> segments{3, 2, 5, 4, 4};
 
   // --- imported central airways --------------------------------------------------------------------
-  /// Optional centreline file (.json node/edge format of docs/tree_import.md, or .vtp lines with a
-  /// "radius" array); empty = fit the template to the subject.
+  /// Optional centreline file (.json node/edge format of docs/tree_import.md, or .vtp/.vtu lines with a
+  /// "radius" array); empty = fit the template to the subject. Read by src/io/ (io::read_central_airways),
+  /// which passes the airways to build_tree.
   std::string central_airways;
   /// Length of one coordinate unit of the centreline file [m] (1e-3: millimetres), in [1e-6, 10].
   /// A JSON file's own "length_unit" takes precedence.

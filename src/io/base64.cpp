@@ -1,5 +1,6 @@
 #include "io/base64.hpp"
 
+#include <algorithm>
 #include <array>
 
 #include "core/error.hpp"
@@ -64,8 +65,8 @@ bool Base64Reader::next_quantum() {
       continue;
     }
     const int x = kTable[static_cast<unsigned char>(q[i])];
-    LD_CHECK_INPUT(x >= 0, "invalid base64 character '{}' (code {}) at character {}", q[i], int(static_cast<unsigned char>(q[i])),
-                   start + std::size_t(i));
+    LD_CHECK_INPUT(x >= 0, "invalid base64 character '{}' (code {}) at character {}", q[i],
+                   int(static_cast<unsigned char>(q[i])), start + std::size_t(i));
     LD_CHECK_INPUT(pads == 0, "invalid base64: '=' inside a quantum at character {}", start + std::size_t(i));
     v |= unsigned(x) << (6 * (3 - i));
   }
@@ -82,8 +83,25 @@ bool Base64Reader::next_quantum() {
 
 std::size_t Base64Reader::read(std::size_t n, std::vector<std::uint8_t>& out) {
   std::size_t got = 0;
+  out.reserve(out.size() + std::min(n, remaining_bound() + 3));
   while (got < n) {
-    if (pending_used_ == pending_count_ && !next_quantum()) break;
+    if (pending_used_ == pending_count_) {
+      // Fast path: whole quanta of four alphabet characters, decoded straight into out.
+      while (got + 3 <= n && pos_ + 4 <= text_.size()) {
+        const int a = kTable[static_cast<unsigned char>(text_[pos_])],
+                  b = kTable[static_cast<unsigned char>(text_[pos_ + 1])],
+                  c = kTable[static_cast<unsigned char>(text_[pos_ + 2])],
+                  d = kTable[static_cast<unsigned char>(text_[pos_ + 3])];
+        if ((a | b | c | d) < 0) break;  // whitespace, padding or a bad character: the careful path
+        const unsigned v = (unsigned(a) << 18) | (unsigned(b) << 12) | (unsigned(c) << 6) | unsigned(d);
+        out.push_back(std::uint8_t(v >> 16));
+        out.push_back(std::uint8_t(v >> 8));
+        out.push_back(std::uint8_t(v));
+        pos_ += 4;
+        got += 3;
+      }
+      if (got == n || !next_quantum()) break;
+    }
     while (got < n && pending_used_ < pending_count_) out.push_back(pending_[pending_used_++]), ++got;
   }
   return got;

@@ -144,10 +144,9 @@ RawLines parse_json(const std::string& path, double default_unit) {
       LD_CHECK_INPUT(index_of.count(id), "{}: edges[{}].{} = {}: no node has this id", path, i, keys[k], id);
       ends[k] = index_of[id];
     }
-    LD_CHECK_INPUT(ends[0] != ends[1], "{}: edges[{}] joins node {} to itself", path, i,
-                   e["from"].get<std::int64_t>());
-    LD_CHECK_INPUT(norm(g.point[ends[0]] - g.point[ends[1]]) > 0, "{}: edges[{}] has zero length (its nodes coincide at {})",
-                   path, i, mm(g.point[ends[0]]));
+    LD_CHECK_INPUT(ends[0] != ends[1], "{}: edges[{}] joins node {} to itself", path, i, e["from"].get<std::int64_t>());
+    LD_CHECK_INPUT(norm(g.point[ends[0]] - g.point[ends[1]]) > 0,
+                   "{}: edges[{}] has zero length (its nodes coincide at {})", path, i, mm(g.point[ends[0]]));
     double r = std::nan("");
     if (e.contains("radius")) {
       LD_CHECK_INPUT(e["radius"].is_number(), "{}: edges[{}].radius: expected a number", path, i);
@@ -193,9 +192,10 @@ const VtkArray* radius_array(const std::vector<VtkArray>& arrays) {
 
 RawLines parse_vtk(const std::string& path, double unit) {
   const VtkDataSet ds = read_vtk_xml(path);
-  LD_CHECK_INPUT(ds.type == "PolyData" || ds.type == "UnstructuredGrid",
-                 "{}: VTKFile type=\"{}\" holds no lines; centrelines come as PolyData (.vtp) or UnstructuredGrid (.vtu)",
-                 path, ds.type);
+  LD_CHECK_INPUT(
+      ds.type == "PolyData" || ds.type == "UnstructuredGrid",
+      "{}: VTKFile type=\"{}\" holds no lines; centrelines come as PolyData (.vtp) or UnstructuredGrid (.vtu)", path,
+      ds.type);
   const bool ug = ds.type == "UnstructuredGrid";
   // Line cells and their index among all cells (cell data are per cell; PolyData orders verts first).
   const VtkCells& cells = ug ? ds.cells : ds.lines;
@@ -229,8 +229,8 @@ RawLines parse_vtk(const std::string& path, double unit) {
   auto node = [&](std::size_t i) {
     if (node_of[i] >= 0) return node_of[i];
     const Vec3& p = ds.points[i];
-    LD_CHECK_INPUT(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z), "{}: <Points>: point {} is not finite",
-                   path, i);
+    LD_CHECK_INPUT(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z),
+                   "{}: <Points>: point {} is not finite", path, i);
     const std::array<long long, 3> key{std::llround(p.x * 1e6), std::llround(p.y * 1e6), std::llround(p.z * 1e6)};
     const auto [it, fresh] = seen.emplace(key, std::int32_t(g.point.size()));
     if (fresh) {

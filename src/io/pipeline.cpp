@@ -253,7 +253,8 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   write_deposition_vtk(out, airways, dep, outcomes, &flow);
   write_spect_images(out, spect);
   // Trajectories are recorded on the rank that tracked the particle; written for single-process runs.
-  if (outcomes.trajectories.size() > 0) write_vtp((out / "trajectories.vtp").string(), trajectories_polydata(outcomes.trajectories));
+  if (outcomes.trajectories.size() > 0)
+    write_vtp((out / "trajectories.vtp").string(), trajectories_polydata(outcomes.trajectories));
   ReportInputs rin;
   rin.case_info = {{"name", cfg.run.name}, {"source_file", cfg.source_file}, {"seed", cfg.run.seed},
                    {"version", LUNGDOSE_VERSION}, {"threads", info.threads}, {"timings_s", timings},

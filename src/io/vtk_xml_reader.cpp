@@ -101,8 +101,8 @@ struct Context {
   std::size_t header_bytes = 4;  ///< UInt32 (VTK's default) or UInt64
   bool zlib = false;
   bool has_appended = false, appended_base64 = false;
-  bool appended_cut = false;     ///< the file ends inside <AppendedData>
-  std::string appended;          ///< bytes after the '_' marker (raw bytes or base64 text)
+  bool appended_cut = false;  ///< the file ends inside <AppendedData>
+  std::string appended;       ///< bytes after the '_' marker (raw bytes or base64 text)
 };
 
 [[noreturn]] void fail(const Context& c, const std::string& what, const std::string& msg) {
@@ -149,8 +149,9 @@ std::vector<std::uint8_t> read_block(const Context& c, ByteSource& src, const st
     tmp.clear();
     const std::size_t got = src.read(c.header_bytes, tmp);
     if (got < c.header_bytes)
-      fail(c, what, fmt::format("{}: the data end inside the block header ({}; {} of {} bytes)", kind, field, got,
-                                c.header_bytes));
+      fail(c, what,
+           fmt::format("{}: the data end inside the block header ({}; {} of {} bytes)", kind, field, got,
+                       c.header_bytes));
     std::uint64_t v = 0;
     for (std::size_t i = 0; i < c.header_bytes; ++i) v |= std::uint64_t(tmp[i]) << (8 * i);
     return v;
@@ -159,7 +160,8 @@ std::vector<std::uint8_t> read_block(const Context& c, ByteSource& src, const st
   if (!c.zlib) {
     const std::uint64_t n = header_value("byte count");
     if (n > src.remaining_bound())
-      fail(c, what, fmt::format("{}: the header announces {} bytes, at most {} follow", kind, n, src.remaining_bound()));
+      fail(c, what,
+           fmt::format("{}: the header announces {} bytes, at most {} follow", kind, n, src.remaining_bound()));
     out.reserve(std::size_t(n));
     const std::size_t got = src.read(std::size_t(n), out);
     if (got < n) fail(c, what, fmt::format("{}: the header announces {} bytes, {} follow", kind, n, got));
@@ -179,8 +181,9 @@ std::vector<std::uint8_t> read_block(const Context& c, ByteSource& src, const st
   if (last > block)
     fail(c, what, fmt::format("bad compression header: last block size {} > block size {}", last, block));
   if (ctotal > src.remaining_bound())
-    fail(c, what, fmt::format("{}: the compression header announces {} compressed bytes, at most {} follow", kind,
-                              ctotal, src.remaining_bound()));
+    fail(c, what,
+         fmt::format("{}: the compression header announces {} compressed bytes, at most {} follow", kind, ctotal,
+                     src.remaining_bound()));
   const std::uint64_t total = (nblocks - 1) * block + (last ? last : block);
   // zlib expands at most ~1032:1; a larger claim is a corrupt header, not data.
   if (total > 1100 * ctotal + 1024 * nblocks)
@@ -192,17 +195,18 @@ std::vector<std::uint8_t> read_block(const Context& c, ByteSource& src, const st
     tmp.clear();
     const std::size_t got = src.read(std::size_t(csize[b]), tmp);
     if (got < csize[b])
-      fail(c, what, fmt::format("{}: compressed block {} of {} has {} of its {} bytes", kind, b + 1, nblocks, got,
-                                csize[b]));
+      fail(c, what,
+           fmt::format("{}: compressed block {} of {} has {} of its {} bytes", kind, b + 1, nblocks, got, csize[b]));
     uLongf dest = uLongf(want);
     const int rc = uncompress(out.data() + at, &dest, tmp.data(), uLong(csize[b]));
     if (rc != Z_OK)
-      fail(c, what, fmt::format("bad zlib stream in compressed block {} of {} ({}; zlib error {})", b + 1, nblocks,
-                                rc == Z_BUF_ERROR ? "inflates to more than the header says, or ends early" : zError(rc),
-                                rc));
+      fail(c, what,
+           fmt::format("bad zlib stream in compressed block {} of {} ({}; zlib error {})", b + 1, nblocks,
+                       rc == Z_BUF_ERROR ? "inflates to more than the header says, or ends early" : zError(rc), rc));
     if (dest != want)
-      fail(c, what, fmt::format("bad zlib stream: block {} of {} inflates to {} bytes, the header says {}", b + 1,
-                                nblocks, std::uint64_t(dest), want));
+      fail(c, what,
+           fmt::format("bad zlib stream: block {} of {} inflates to {} bytes, the header says {}", b + 1, nblocks,
+                       std::uint64_t(dest), want));
     at += std::size_t(want);
   }
   return out;
@@ -290,8 +294,9 @@ VtkArray read_array(const Context& c, pugi::xml_node da, const std::string& sect
       },
       a.values);
   if (a.size() % std::size_t(a.components) != 0)
-    fail(c, what,
-         fmt::format("wrong number of values: {} is not a multiple of NumberOfComponents = {}", a.size(), a.components));
+    fail(
+        c, what,
+        fmt::format("wrong number of values: {} is not a multiple of NumberOfComponents = {}", a.size(), a.components));
   if (const auto nt = da.attribute("NumberOfTuples"); nt && nt.as_ullong() != a.tuples())
     fail(c, what, fmt::format("wrong number of tuples: {} read, NumberOfTuples = {}", a.tuples(), nt.value()));
   return a;
@@ -479,8 +484,8 @@ VtkDataSet read_vtk_xml(const std::string& path) {
     text += tail;
   }
   pugi::xml_document doc;
-  const pugi::xml_parse_result ok = doc.load_buffer_inplace(text.data(), text.size(), pugi::parse_default,
-                                                            pugi::encoding_utf8);
+  const pugi::xml_parse_result ok =
+      doc.load_buffer_inplace(text.data(), text.size(), pugi::parse_default, pugi::encoding_utf8);
   LD_CHECK_INPUT(ok, "{}: not well-formed XML: {} at byte {}", path, ok.description(), ok.offset);
   const pugi::xml_node root = doc.child("VTKFile");
   LD_CHECK_INPUT(root, "{}: not a VTK XML file (no <VTKFile> element)", path);
@@ -492,7 +497,10 @@ VtkDataSet read_vtk_xml(const std::string& path) {
                  "or \"ImageData\" (.vti)",
                  path, ds.type);
   const std::string ext = lower_extension(path);
-  const char* expect = ext == ".vtp" ? "PolyData" : ext == ".vtu" ? "UnstructuredGrid" : ext == ".vti" ? "ImageData" : "";
+  const char* expect = ext == ".vtp"   ? "PolyData"
+                       : ext == ".vtu" ? "UnstructuredGrid"
+                       : ext == ".vti" ? "ImageData"
+                                       : "";
   LD_CHECK_INPUT(*expect == '\0' || ds.type == expect, "{}: VTKFile type=\"{}\" in a {} file: expected \"{}\"", path,
                  ds.type, ext, expect);
   const std::string order = root.attribute("byte_order").value();
@@ -550,11 +558,14 @@ VtkDataSet read_vtk_xml(const std::string& path) {
     const std::size_t np = count_attr(c, piece, "NumberOfPoints", true);
     ds.points = read_points(c, piece, np);
     if (ds.type == "PolyData") {
-      ds.verts = read_cells(c, piece, "Verts", count_attr(c, piece, "NumberOfVerts", false), "NumberOfVerts", np, false);
-      ds.lines = read_cells(c, piece, "Lines", count_attr(c, piece, "NumberOfLines", false), "NumberOfLines", np, false);
+      ds.verts =
+          read_cells(c, piece, "Verts", count_attr(c, piece, "NumberOfVerts", false), "NumberOfVerts", np, false);
+      ds.lines =
+          read_cells(c, piece, "Lines", count_attr(c, piece, "NumberOfLines", false), "NumberOfLines", np, false);
       ds.strips =
           read_cells(c, piece, "Strips", count_attr(c, piece, "NumberOfStrips", false), "NumberOfStrips", np, false);
-      ds.polys = read_cells(c, piece, "Polys", count_attr(c, piece, "NumberOfPolys", false), "NumberOfPolys", np, false);
+      ds.polys =
+          read_cells(c, piece, "Polys", count_attr(c, piece, "NumberOfPolys", false), "NumberOfPolys", np, false);
     } else {
       ds.cells = read_cells(c, piece, "Cells", count_attr(c, piece, "NumberOfCells", true), "NumberOfCells", np, true);
     }

@@ -24,10 +24,10 @@ namespace lungdose::io {
 
 /// One <DataArray> with its values in the file's own type.
 struct VtkArray {
-  using Values = std::variant<std::vector<std::int8_t>, std::vector<std::uint8_t>, std::vector<std::int16_t>,
-                              std::vector<std::uint16_t>, std::vector<std::int32_t>, std::vector<std::uint32_t>,
-                              std::vector<std::int64_t>, std::vector<std::uint64_t>, std::vector<float>,
-                              std::vector<double>>;
+  using Values =
+      std::variant<std::vector<std::int8_t>, std::vector<std::uint8_t>, std::vector<std::int16_t>,
+                   std::vector<std::uint16_t>, std::vector<std::int32_t>, std::vector<std::uint32_t>,
+                   std::vector<std::int64_t>, std::vector<std::uint64_t>, std::vector<float>, std::vector<double>>;
   std::string name;
   int components = 1;
   Values values;

@@ -30,7 +30,7 @@ AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts,
   CentralAirways central;
   if (!imported) {
     LD_ASSERT(opts.central_airways.empty(),
-              "tree.central_airways = '{}' is set but no imported airways were passed to build_tree (io reads the file)",
+              "tree.central_airways = '{}' is set but no imported airways were passed to build_tree (io reads it)",
               opts.central_airways);
     central = fit_central_airways(subject, opts, &st.fit);
     st.template_fitted = true;
@@ -38,7 +38,7 @@ AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts,
     central = *imported;
     assign_central_lobes(central, subject);
     st.imported = true;
-    if (import_report) st.import = *import_report;
+    if (import_report) st.central_import = *import_report;
   }
   st.central_source = central.source;
   st.central_airways = central.airway_count();
@@ -234,7 +234,7 @@ nlohmann::json tree_stats_json(const AirwayTree& t, const TreeStats& st, const g
                     {"ratio_max", round_to(st.diameter_ratio_max, 4)}};
   j["central"] = {{"source", st.central_source}};
   if (st.imported) {
-    const auto& r = st.import;
+    const auto& r = st.central_import;
     j["central"]["import"] = {{"points", r.points},
                               {"segments", r.segments},
                               {"airways", r.airways},

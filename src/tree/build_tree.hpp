@@ -21,7 +21,7 @@ struct TreeStats {
   bool template_fitted = false;
   TemplateFit fit;  ///< valid when template_fitted
   bool imported = false;
-  CentrelineImportReport import;  ///< valid when imported and a report was given
+  CentrelineImportReport central_import;  ///< valid when imported and a report was given
   std::int32_t central_airways = 0;
   std::array<std::int32_t, 5> seeds_per_lobe{};
   std::int32_t seeds = 0, seeds_consumed = 0;

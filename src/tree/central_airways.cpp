@@ -321,8 +321,8 @@ CentralAirways central_airways_from_graph(const CentrelineGraph& g, double gross
     LD_ASSERT(a >= 0 && b >= 0 && a < np && b < np, "{}: segment {} joins points {} and {}; {} points exist", src, s, a,
               b, np);
     LD_CHECK_INPUT(a != b, "{}: segment {} joins {} to itself", src, s, where(a));
-    LD_CHECK_INPUT(norm(g.point[a] - g.point[b]) > 0, "{}: segment {} has zero length (points {} and {} coincide at {})",
-                   src, s, a, b, mm(g.point[a]));
+    LD_CHECK_INPUT(norm(g.point[a] - g.point[b]) > 0,
+                   "{}: segment {} has zero length (points {} and {} coincide at {})", src, s, a, b, mm(g.point[a]));
     adj[a].push_back({s, b});
     adj[b].push_back({s, a});
   }

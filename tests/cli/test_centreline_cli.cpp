@@ -114,8 +114,8 @@ TEST(CliCentrelines, TheChasteTreeRunsAsPublished) {
   // data/cases/chaste_subject002.toml: the five Chaste lobes (surfaces) with the subject's CT-derived
   // centrelines (appended base64 VTK). 165 airways after merging chains; CT noise lowers a few radii.
   const auto d = scratch("chaste");
-  const auto r = run("tree " + std::string(LUNGDOSE_SOURCE_DIR) + "/data/cases/chaste_subject002.toml --out " +
-                     d.string());
+  const auto r =
+      run("tree " + std::string(LUNGDOSE_SOURCE_DIR) + "/data/cases/chaste_subject002.toml --out " + d.string());
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_TRUE(contains(r.out, "central airways had a median radius larger than their parent's")) << r.out;
   std::ifstream in(d / "tree_stats.json");
@@ -128,6 +128,7 @@ TEST(CliCentrelines, TheChasteTreeRunsAsPublished) {
   EXPECT_GT(imp["radii_adjusted"].get<int>(), 0);
   EXPECT_LT(imp["largest_child_radius_ratio"].get<double>(), 1.5);
   EXPECT_TRUE(contains(j["central"]["source"].get<std::string>(), "TestSubject002MajorAirways.vtu"));
-  for (const char* lobe : {"RUL", "RML", "RLL", "LUL", "LLL"}) EXPECT_GT(j["clusters_per_lobe"][lobe].get<int>(), 1000) << lobe;
+  for (const char* lobe : {"RUL", "RML", "RLL", "LUL", "LLL"})
+    EXPECT_GT(j["clusters_per_lobe"][lobe].get<int>(), 1000) << lobe;
   fs::remove_all(d);
 }

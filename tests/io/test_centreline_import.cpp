@@ -175,8 +175,8 @@ TEST(TreeImport, JsonRoundTripsTheTemplate) {
   o.central_airways = path;
   const auto t2 = build_tree(subject(), o, 3, &st_i, &imported, &rep);
   EXPECT_TRUE(st_i.imported);
-  EXPECT_EQ(st_i.import.airways, template_airways().airway_count());
-  EXPECT_EQ(st_i.import.radii_adjusted, 0);
+  EXPECT_EQ(st_i.central_import.airways, template_airways().airway_count());
+  EXPECT_EQ(st_i.central_import.radii_adjusted, 0);
   expect_tree_properties(t2, subject());
   EXPECT_EQ(st_i.central_source, path);
   EXPECT_NEAR(double(t2.airway_count()) / t1.airway_count(), 1.0, 0.01);

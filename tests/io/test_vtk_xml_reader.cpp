@@ -143,8 +143,8 @@ struct HandMade {
     VtkTestWriter w(s);
     std::string b = "  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"5\" NumberOfCells=\"2\">\n      <PointData>\n";
     for (const auto& a : point) b += w.data_array(a);
-    b += "      </PointData>\n      <Points>\n" + w.data_array({"Points", 3, std::vector<float>(xyz.begin(), xyz.end())}) +
-         "      </Points>\n      <Cells>\n";
+    b += "      </PointData>\n      <Points>\n" +
+         w.data_array({"Points", 3, std::vector<float>(xyz.begin(), xyz.end())}) + "      </Points>\n      <Cells>\n";
     b += w.data_array({"connectivity", 1, std::vector<std::int32_t>(conn.begin(), conn.end())}) +
          w.data_array({"offsets", 1, offs}) + w.data_array({"types", 1, std::vector<std::uint8_t>{4, 4}});
     b += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n";
@@ -155,7 +155,8 @@ struct HandMade {
     // Extent 1..3 x 0..1 x 2..6: 3 x 2 x 5 = 30 points, 2 x 1 x 4 = 8 cells.
     voxels = 30;
     std::string b =
-        "  <ImageData WholeExtent=\"1 3 0 1 2 6\" Origin=\"10 20 30\" Spacing=\"0.5 2 1.5\" Direction=\"0 1 0 -1 0 0 0 0 "
+        "  <ImageData WholeExtent=\"1 3 0 1 2 6\" Origin=\"10 20 30\" Spacing=\"0.5 2 1.5\" Direction=\"0 1 0 -1 0 0 0 "
+        "0 "
         "1\">\n    <Piece Extent=\"1 3 0 1 2 6\">\n      <PointData>\n";
     for (const auto& a : all_types(30)) b += w.data_array(a);
     b += "      </PointData>\n      <CellData>\n";
@@ -267,7 +268,8 @@ TEST(VtkXmlReader, EveryLayoutAndNumericTypeReadsBackExactly) {
     EXPECT_EQ(im.image.size, (std::array<int, 3>{3, 2, 5})) << what;
     EXPECT_EQ(im.point_count(), voxels);
     EXPECT_EQ(im.cell_count(), 8u);
-    // Voxel 0 is extent index (1, 0, 2): Origin + D diag(Spacing) (1, 0, 2) with D's columns (0,-1,0), (1,0,0), (0,0,1).
+    // Voxel 0 is extent index (1, 0, 2): Origin + D diag(Spacing) (1, 0, 2) with D's columns (0,-1,0), (1,0,0),
+    // (0,0,1).
     EXPECT_DOUBLE_EQ(im.image.origin.x, 10);
     EXPECT_DOUBLE_EQ(im.image.origin.y, 20 - 0.5);
     EXPECT_DOUBLE_EQ(im.image.origin.z, 30 + 2 * 1.5);
@@ -281,8 +283,9 @@ TEST(VtkXmlReader, ZlibFilesUseSeveralBlocksWithAPartialLastOne) {
   VtkWriteStyle s{VtkWriteStyle::Format::AppendedRaw, false, true, 24, true};
   const std::vector<double> v{1, 2, 3, 4, 5, 6, 7, 8, 9, 10};  // 80 bytes: blocks of 24, 24, 24, 8
   VtkTestWriter w(s);
-  const std::string body = "  <ImageData WholeExtent=\"0 9 0 0 0 0\">\n    <Piece Extent=\"0 9 0 0 0 0\">\n      <PointData>\n" +
-                           w.data_array({"x", 1, v}) + "      </PointData>\n    </Piece>\n  </ImageData>\n";
+  const std::string body =
+      "  <ImageData WholeExtent=\"0 9 0 0 0 0\">\n    <Piece Extent=\"0 9 0 0 0 0\">\n      <PointData>\n" +
+      w.data_array({"x", 1, v}) + "      </PointData>\n    </Piece>\n  </ImageData>\n";
   const std::string text = w.file("ImageData", body);
   const auto start = text.find('_', text.find("<AppendedData")) + 1;
   std::uint32_t head[3];
@@ -299,7 +302,8 @@ TEST(VtkXmlReader, TheChasteCentrelinesHaveTheirPublishedTopology) {
   // Chaste lung test data (BSD-3, data/real/chaste-subject002-airways/README.txt): 12,065 points,
   // 12,064 VTK_LINE cells, a tree with 84 ends and 82 bifurcations, radius 0.206-8.186 mm; appended
   // base64 data in a version 0.1 file (UInt32 headers).
-  const std::string path = std::string(LUNGDOSE_SOURCE_DIR) + "/data/real/chaste-subject002-airways/TestSubject002MajorAirways.vtu";
+  const std::string path =
+      std::string(LUNGDOSE_SOURCE_DIR) + "/data/real/chaste-subject002-airways/TestSubject002MajorAirways.vtu";
   const auto ds = io::read_vtk_xml(path);
   EXPECT_EQ(ds.type, "UnstructuredGrid");
   EXPECT_EQ(ds.points.size(), 12065u);
@@ -316,7 +320,8 @@ TEST(VtkXmlReader, TheChasteCentrelinesHaveTheirPublishedTopology) {
   EXPECT_EQ(std::count(start->get_if<double>()->begin(), start->get_if<double>()->end(), 1.0), 84);
   // Bounding box of the README (mm).
   double xmin = 1e9, xmax = -1e9, zmin = 1e9, zmax = -1e9;
-  for (const auto& p : ds.points) xmin = std::min(xmin, p.x), xmax = std::max(xmax, p.x), zmin = std::min(zmin, p.z), zmax = std::max(zmax, p.z);
+  for (const auto& p : ds.points)
+    xmin = std::min(xmin, p.x), xmax = std::max(xmax, p.x), zmin = std::min(zmin, p.z), zmax = std::max(zmax, p.z);
   EXPECT_NEAR(xmin, -97.9, 0.05);
   EXPECT_NEAR(xmax, 75.3, 0.05);
   EXPECT_NEAR(zmin, -209.3, 0.05);
@@ -367,10 +372,11 @@ std::string small_file(const VtkWriteStyle& s, std::size_t n = 40) {
   for (std::size_t i = 0; i < n; ++i) {
     xyz.insert(xyz.end(), {0.0, 0.0, -double(i)});
     r.push_back(5.0 - 0.01 * double(i));
-    if (i > 0) conn.insert(conn.end(), {std::int64_t(i - 1), std::int64_t(i)}), offs.push_back(std::int64_t(conn.size()));
+    if (i > 0)
+      conn.insert(conn.end(), {std::int64_t(i - 1), std::int64_t(i)}), offs.push_back(std::int64_t(conn.size()));
   }
-  std::string b = fmt::format("  <PolyData>\n    <Piece NumberOfPoints=\"{}\" NumberOfLines=\"{}\">\n      <PointData>\n", n,
-                              n - 1);
+  std::string b = fmt::format(
+      "  <PolyData>\n    <Piece NumberOfPoints=\"{}\" NumberOfLines=\"{}\">\n      <PointData>\n", n, n - 1);
   // One statement per array: the appended data follow the order of the calls.
   b += w.data_array({"radius", 1, r});
   b += "      </PointData>\n      <Points>\n";
@@ -455,7 +461,8 @@ TEST(VtkXmlReader, UnsupportedOrInconsistentFilesAreNamed) {
   expect_error("header.vtp", with("<VTKFile", "<VTKFile header_type=\"UInt16\""), {"header_type=\"UInt16\""});
   expect_error("notxml.vtp", "<VTKFile type=\"PolyData\"><PolyData>", {"not well-formed XML"});
   expect_error("type.vtu", good, {"expected \"UnstructuredGrid\""});
-  expect_error("offset.vtp", with("offset=\"0\"", "offset=\"999999\""), {"DataArray \"radius\"", "truncated appended block"});
+  expect_error("offset.vtp", with("offset=\"0\"", "offset=\"999999\""),
+               {"DataArray \"radius\"", "truncated appended block"});
   EXPECT_NE(error_of((temp_dir() / "missing.vtp").string()).find("cannot open"), std::string::npos);
   // A point array with a tuple fewer than the points.
   std::string t = small_file({VtkWriteStyle::Format::Ascii, false, false, 64, true});

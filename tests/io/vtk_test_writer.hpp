@@ -29,10 +29,14 @@ struct VtkWriteStyle {
 
 inline const char* format_name(VtkWriteStyle::Format f) {
   switch (f) {
-    case VtkWriteStyle::Format::Ascii: return "ascii";
-    case VtkWriteStyle::Format::Binary: return "binary";
-    case VtkWriteStyle::Format::AppendedRaw: return "appended-raw";
-    case VtkWriteStyle::Format::AppendedBase64: return "appended-base64";
+    case VtkWriteStyle::Format::Ascii:
+      return "ascii";
+    case VtkWriteStyle::Format::Binary:
+      return "binary";
+    case VtkWriteStyle::Format::AppendedRaw:
+      return "appended-raw";
+    case VtkWriteStyle::Format::AppendedBase64:
+      return "appended-base64";
   }
   return "?";
 }
@@ -54,7 +58,8 @@ class VtkTestWriter {
 
   /// The whole file: the VTKFile element around `body`, then the appended block if any.
   std::string file(const std::string& type, const std::string& body) const {
-    std::string x = "<?xml version=\"1.0\"?>\n<VTKFile type=\"" + type + "\" version=\"1.0\" byte_order=\"LittleEndian\"";
+    std::string x =
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"" + type + "\" version=\"1.0\" byte_order=\"LittleEndian\"";
     if (s_.header64) x += " header_type=\"UInt64\"";
     if (s_.zlib) x += " compressor=\"vtkZLibDataCompressor\"";
     x += ">\n" + body;
@@ -126,7 +131,8 @@ class VtkTestWriter {
     }
     std::vector<std::uint8_t> head, data;
     block(reinterpret_cast<const std::uint8_t*>(v.data()), v.size() * sizeof(T), head, data);
-    if (s_.format == VtkWriteStyle::Format::Binary) return el + ">\n        " + base64(head, data) + "\n      </DataArray>\n";
+    if (s_.format == VtkWriteStyle::Format::Binary)
+      return el + ">\n        " + base64(head, data) + "\n      </DataArray>\n";
     el += fmt::format(" offset=\"{}\"/>\n", appended_.size());
     if (s_.format == VtkWriteStyle::Format::AppendedRaw) {
       appended_.append(reinterpret_cast<const char*>(head.data()), head.size());

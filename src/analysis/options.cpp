@@ -17,6 +17,8 @@ void AnalysisOptions::validate() const {
         fmt::format("analysis.alveolar_placement = {} is not one of cluster (0), point (1)", int(alveolar_placement)));
   if (size_bins < 4 || size_bins > 200)
     problems.push_back(fmt::format("analysis.size_bins = {} is outside [4, 200]", size_bins));
+  if (steady_state_breaths < 0 || steady_state_breaths > 100)
+    problems.push_back(fmt::format("analysis.steady_state_breaths = {} is outside [0, 100]", steady_state_breaths));
   if (!problems.empty()) {
     std::string msg = "invalid analysis options:";
     for (const auto& p : problems) msg += "\n  " + p;

@@ -24,6 +24,9 @@ struct AnalysisOptions {
   AlveolarPlacement alveolar_placement = AlveolarPlacement::Cluster;
   /// Number of logarithmic diameter bins of the inhaled/deposited size distributions, in [4, 200].
   int size_bins = 40;
+  /// Breaths pooled into the steady-state per-breath deposition fraction (breaths.hpp), in [0, 100]:
+  /// 0 = automatic (the last breaths that agree within their standard errors), n = the last n breaths.
+  int steady_state_breaths = 0;
 
   /// Check every field; throws InputError naming the field, its value and the violated range.
   void validate() const;

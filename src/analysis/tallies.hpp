@@ -36,7 +36,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "analysis/breaths.hpp"
 #include "analysis/options.hpp"
+#include "analysis/tally.hpp"
 #include "geometry/lobe.hpp"
 #include "geometry/subject.hpp"
 #include "particles/outcomes.hpp"
@@ -48,21 +50,6 @@ struct FlowSolution;
 
 namespace lungdose::analysis {
 
-/// Mass [kg] and number of particles of one tally bin.
-struct Tally {
-  double mass = 0;
-  std::int64_t count = 0;
-  void add(double m) {
-    mass += m;
-    ++count;
-  }
-  Tally& operator+=(const Tally& o) {
-    mass += o.mass;
-    count += o.count;
-    return *this;
-  }
-};
-inline Tally operator+(Tally a, const Tally& b) { return a += b; }
 
 /// Central/peripheral split of one lung (shells 1-5 vs 6-10).
 struct CentralPeripheral {
@@ -144,6 +131,10 @@ struct DepositionReport {
   std::vector<std::int64_t> cluster_count;     ///< particles per cluster
 
   SizeDistribution size;
+
+  // --- Per breath (breaths.hpp): filled by the caller that has the breaths (analyse_deposition leaves it
+  // empty), e.g. breath_deposition(outcomes, breath_windows(flow), options.steady_state_breaths).
+  BreathDeposition per_breath;
 
   /// Fraction of the inhaled mass (NaN when nothing was inhaled).
   double of_inhaled(double mass) const;

@@ -1,4 +1,6 @@
 // Case file section [analysis]: tallies, simulated SPECT and reports (DESIGN 3.6).
+#include <fmt/format.h>
+
 #include "analysis/options.hpp"
 #include "config/schema.hpp"
 #include "core/units.hpp"
@@ -24,6 +26,19 @@ void add_analysis_keys(Schema& s) {
       int_key("analysis.size_bins", 4, 200, 40,
               "Number of logarithmic diameter bins of the inhaled and deposited size distributions in the report",
               [](CaseConfig& c, std::int64_t v) { c.analysis.size_bins = int(v); }));
+  // Heyder et al. 1975/1986 measured 1 - C_exh / C_inh over breaths once the breathing was steady.
+  s.keys.push_back(
+      int_key("analysis.steady_state_breaths", 0, 100, 0,
+              "Breaths pooled into the steady-state per-breath deposition fraction (deposition.per_breath): 0 = automatic, "
+              "the last breaths that agree within their standard errors; n = the last n breaths (at most breathing.number_of_breaths)",
+              [](CaseConfig& c, std::int64_t v) { c.analysis.steady_state_breaths = int(v); }));
+  s.checks.push_back({"analysis.steady_state_breaths", [](const CaseConfig& c, std::vector<std::string>& p) {
+                        const int n = c.analysis.steady_state_breaths;
+                        if (c.flow.breathing.pattern != flow::BreathingPatternKind::Table && n > c.flow.breathing.number_of_breaths)
+                          p.push_back(fmt::format("analysis.steady_state_breaths = {}: more than the breaths simulated "
+                                                  "(breathing.number_of_breaths = {}; valid: 0 to {})",
+                                                  n, c.flow.breathing.number_of_breaths, c.flow.breathing.number_of_breaths));
+                      }});
 }
 
 }  // namespace lungdose::config

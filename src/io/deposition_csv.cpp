@@ -228,6 +228,10 @@ std::string terminal_summary(const DepositionReport& r) {
     out += fmt::format("Region mask             {}% of lung dose in {}% of gas volume (normalised {})\n",
                        percent(r.region.deposition_fraction), percent(r.region.volume_fraction),
                        number(r.region.normalised));
+  if (r.per_breath.breaths.size() > 1 && r.per_breath.first_steady >= 0)
+    out += fmt::format("Per breath              steady-state deposition {:.1f}% +- {:.1f}% (breaths {}-{} of {}; 1 - exhaled/inhaled)\n",
+                       100 * r.per_breath.deposition_fraction, 100 * r.per_breath.standard_error,
+                       r.per_breath.first_steady + 1, r.per_breath.last_steady + 1, r.per_breath.breaths.size());
   return out;
 }
 

@@ -1,4 +1,6 @@
 // summary.json sections of the deposition report (see deposition_output.hpp for the keys).
+#include <fmt/format.h>
+
 #include <cmath>
 #include <functional>
 
@@ -106,6 +108,7 @@ nlohmann::json deposition_json(const DepositionReport& r) {
   d["horsfield_surface_density_kg_per_m2"] = densities(r.horsfield_order, r.horsfield_area);
   d["region"] = r.has_region ? nlohmann::json{{"region", region_json(r.region)}, {"rest", region_json(r.non_region)}}
                              : nlohmann::json(nullptr);
+  d["per_breath"] = per_breath_json(r.per_breath);
 
   nlohmann::json m;
   m["units"] = "fractions [-] of the inhaled mass";
@@ -132,6 +135,41 @@ nlohmann::json deposition_json(const DepositionReport& r) {
   nlohmann::json out = {{"deposition", d}, {"mass_balance", m}};
   nan_to_null(out);
   return out;
+}
+
+nlohmann::json per_breath_json(const analysis::BreathDeposition& b) {
+  if (b.empty()) return nullptr;
+  nlohmann::json j;
+  j["units"] = "fractions [-] of the mass inhaled in the breath(s); times in s";
+  j["definition"] = "deposition_fraction = 1 - exhaled / inhaled over a breath (inhaled: seeded in the breath, mouth-throat "
+                    "included; exhaled: left the trachea during the breath, whichever breath inhaled it)";
+  auto breaths = nlohmann::json::array();
+  for (std::size_t i = 0; i < b.breaths.size(); ++i) {
+    const auto& x = b.breaths[i];
+    breaths.push_back({{"breath", i + 1},
+                       {"start_s", x.window.start},
+                       {"inhalation_end_s", x.window.inhalation_end},
+                       {"end_s", x.window.end},
+                       {"inhaled_count", x.inhaled.count},
+                       {"exhaled_count", x.exhaled.count},
+                       {"inhaled_mass_kg", x.inhaled.mass},
+                       {"exhaled_mass_kg", x.exhaled.mass},
+                       {"deposition_fraction", x.deposition_fraction},
+                       {"standard_error", x.standard_error}});
+  }
+  j["breaths"] = breaths;
+  const bool steady = b.first_steady >= 0;
+  j["steady_state"] = {{"deposition_fraction", b.deposition_fraction},
+                       {"standard_error", b.standard_error},
+                       {"first_breath", steady ? nlohmann::json(b.first_steady + 1) : nlohmann::json(nullptr)},
+                       {"last_breath", steady ? nlohmann::json(b.last_steady + 1) : nlohmann::json(nullptr)},
+                       {"breaths_pooled", b.pooled_count()},
+                       {"inhaled_count", b.pooled_inhaled_count},
+                       {"rule", b.steady_breaths_option == 0
+                                    ? std::string("automatic: the last breaths that agree within their standard errors")
+                                    : fmt::format("the last {} breath(s)", b.steady_breaths_option)}};
+  nan_to_null(j);
+  return j;
 }
 
 nlohmann::json size_distribution_json(const DepositionReport& r) {

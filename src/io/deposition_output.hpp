@@ -38,12 +38,19 @@ void nan_to_null(nlohmann::json& j);
 ///   horsfield_orders, horsfield_order_counts, horsfield_surface_density_kg_per_m2 (index = order - 1)
 ///   region: null without a region mask, else {region, rest}: {deposition_fraction, volume_fraction,
 ///       normalised, gas_volume_mL, mass_kg}
+///   per_breath: per_breath_json(report.per_breath) (null when it was not computed)
 /// mass_balance (fractions of the inhaled mass):
 ///   mouth_throat, airways (= airway_wall + carina), airway_wall, carina, alveolar, lungs, deposited
 ///   (= mouth_throat + lungs), exhaled, airborne;
 ///   counts.{inhaled,mouth_throat,airways,airway_wall,carina,alveolar,lungs,deposited,exhaled,airborne};
 ///   mass_kg.{same keys}; balanced (true: the fate counts add up to the inhaled count exactly)
 nlohmann::json deposition_json(const analysis::DepositionReport& report);
+
+/// The per-breath deposition (analysis/breaths.hpp): {units, definition, breaths: [{breath (1-based),
+/// start_s, inhalation_end_s, end_s, inhaled_count, exhaled_count, inhaled_mass_kg, exhaled_mass_kg,
+/// deposition_fraction, standard_error}], steady_state: {deposition_fraction, standard_error, first_breath,
+/// last_breath (1-based), breaths_pooled, inhaled_count, rule}}; null when empty.
+nlohmann::json per_breath_json(const analysis::BreathDeposition& breaths);
 
 /// Size distributions: {edges_um: [bins + 1], inhaled, mouth_throat, lungs, exhaled: [bins] mass
 /// fractions of the inhaled mass per bin, inhaled_count: [bins], lung_deposition_efficiency: [bins]

@@ -249,8 +249,13 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
 
   // Stage 6: analysis and outputs.
   sw = Stopwatch();
-  const auto dep = analysis::analyse_deposition(subject, airways, outcomes, cfg.analysis);
+  auto dep = analysis::analyse_deposition(subject, airways, outcomes, cfg.analysis);
   analysis::check_mass_balance(dep);
+  const auto windows = analysis::breath_windows(flow);
+  if (cfg.analysis.steady_state_breaths > int(windows.size()))
+    spdlog::warn("analysis.steady_state_breaths = {}: the flow has {} breath(s); all of them are pooled",
+                 cfg.analysis.steady_state_breaths, windows.size());
+  dep.per_breath = analysis::breath_deposition(outcomes, windows, cfg.analysis.steady_state_breaths);
   const auto spect = analysis::simulate_spect(subject, airways, outcomes, cfg.analysis);
   auto dj = deposition_json(dep);
   for (auto& [k, v] : dj.items()) manifest[k] = v;

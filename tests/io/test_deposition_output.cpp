@@ -231,3 +231,21 @@ TEST(DepositionVtk, SpectNiftiRoundTripsInNanograms) {
   EXPECT_NEAR(sum_file, sum * 1e12, 1e-5 * sum * 1e12);
   fs::remove_all(dir);
 }
+
+TEST(DepositionJson, PerBreathIsNullUntilComputedThenGivesTheSteadyState) {
+  Fixture f;
+  EXPECT_TRUE(io::deposition_json(f.report)["deposition"]["per_breath"].is_null());
+  // Every particle of the table is seeded at 0 s and ends at 1 s: one breath, 3 of 15 exhaled.
+  const std::vector<analysis::BreathWindow> w = {{0, 0.5, 2}};
+  f.report.per_breath = analysis::breath_deposition(f.outcomes, w, 0);
+  const auto j = io::deposition_json(f.report)["deposition"]["per_breath"];
+  ASSERT_TRUE(j.is_object()) << j.dump();
+  EXPECT_EQ(j["breaths"].size(), 1u);
+  EXPECT_EQ(j["breaths"][0]["breath"], 1);
+  EXPECT_EQ(j["breaths"][0]["inhaled_count"], 15);
+  EXPECT_EQ(j["breaths"][0]["exhaled_count"], 3);
+  EXPECT_NEAR(j["steady_state"]["deposition_fraction"].get<double>(), 0.8, 1e-12);
+  EXPECT_EQ(j["steady_state"]["first_breath"], 1);
+  EXPECT_EQ(j["steady_state"]["last_breath"], 1);
+  EXPECT_GT(j["steady_state"]["standard_error"].get<double>(), 0);
+}

@@ -56,6 +56,8 @@ lungdose_module(analysis DEPS lungdose_particles)
 lungdose_module(config DEPS lungdose_analysis tomlplusplus::tomlplusplus)
 lungdose_module(io DEPS lungdose_config)
 include(cmake/report_assets.cmake)
+# The validation datasets of `lungdose validate` (src/io/validation.hpp; LUNGDOSE_VALIDATION_DATA overrides).
+target_compile_definitions(lungdose_io PRIVATE LUNGDOSE_VALIDATION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/validation")
 
 if(MPI_CXX_FOUND)
   target_link_libraries(lungdose_core PUBLIC MPI::MPI_CXX)

@@ -23,6 +23,11 @@ set(_ld_report_assets
   template_html     report/template.html                                      1
   style_css         report/report.css                                         1
   report_js         report/report.js                                          1
+  common_js         report/common.js                                          1
+  page_html         report/page.html                                          1
+  study_js          report/study.js                                           1
+  sweep_js          report/sweep.js                                           1
+  validation_js     report/validation.js                                      1
   plotly_js         node_modules/plotly.js-dist-min/plotly.min.js             1
   three_core_js     node_modules/three/build/three.core.js                    0
   three_module_js   node_modules/three/build/three.module.js                  1

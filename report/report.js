@@ -1,65 +1,13 @@
-// lungdose report front end (an ES module, inlined into report.html by src/io/report.cpp).
+// lungdose report front end (an ES module, inlined into report.html by src/io/report.cpp after
+// report/common.js).
 // Reads the report data (schema: src/io/report.hpp), draws the plots with plotly.js (global Plotly)
 // and the 3D tree with three.js, loaded from the inlined module sources through blob: URLs.
 // Every section tolerates missing data. When done it sets document.body.dataset.ready = "1" and
 // window.lungdoseReport = {plots, three, errors} for the headless browser test.
 
-const status = { plots: 0, three: 'pending', errors: [] };
-window.lungdoseReport = status;
-
-const data = JSON.parse(document.getElementById('report-data').textContent || '{}');
-const LOBES = ['RUL', 'RML', 'RLL', 'LUL', 'LLL'];
-const LOBE_COLOURS = ['#4e79a7', '#59a14f', '#76b7b2', '#e15759', '#f28e2b'];
-const FATE_COLOURS = { mouth_throat: '#9c755f', airways: '#e15759', alveolar: '#4e79a7', exhaled: '#bab0ac', airborne: '#edc948' };
-const PLOT_CONFIG = { displaylogo: false, responsive: true, modeBarButtonsToRemove: ['lasso2d', 'select2d'] };
-const BASE_LAYOUT = {
-  margin: { l: 60, r: 20, t: 40, b: 50 },
-  paper_bgcolor: 'rgba(0,0,0,0)',
-  plot_bgcolor: 'rgba(0,0,0,0)',
-  font: { family: 'system-ui, -apple-system, Segoe UI, Roboto, DejaVu Sans, sans-serif', size: 12, color: '#1d2733' },
-  legend: { orientation: 'h', x: 0, y: 1.02, yanchor: 'bottom' },
-};
-
-// ---------- helpers ----------
-const isNum = (x) => typeof x === 'number' && Number.isFinite(x);
-const pct = (x, digits = 1) => (isNum(x) ? (100 * x).toFixed(digits) + ' %' : '–');
-const fix = (x, digits = 2) => (isNum(x) ? x.toFixed(digits) : '–');
-const sci = (x) => (isNum(x) ? (Math.abs(x) >= 1e4 || (Math.abs(x) < 1e-2 && x !== 0) ? x.toExponential(3) : String(+x.toPrecision(5))) : '–');
-const el = (id) => document.getElementById(id);
-const escapeHtml = (s) => String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
-
-function unavailable(id, what) {
-  const e = el(id);
-  if (e) e.innerHTML = `<div class="unavailable">${escapeHtml(what)} not available in this run.</div>`;
-}
-
-function table(id, header, rows, numericFrom = 1) {
-  const e = el(id);
-  if (!e) return;
-  const th = header ? header.map((h, i) => `<th class="${i >= numericFrom ? 'num' : ''}">${escapeHtml(h)}</th>`).join('') : '';
-  const tr = rows
-    .map((r) => '<tr>' + r.map((c, i) => `<td class="${i >= numericFrom ? 'num' : ''}">${escapeHtml(c)}</td>`).join('') + '</tr>')
-    .join('');
-  e.innerHTML = `<table>${th ? `<thead><tr>${th}</tr></thead>` : ''}<tbody>${tr}</tbody></table>`;
-}
-
-function keyValueTable(id, obj) {
-  const rows = Object.entries(obj).filter(([, v]) => v !== undefined && v !== null && v !== '');
-  if (!rows.length) return unavailable(id, 'Information');
-  table(id, null, rows.map(([k, v]) => [k, typeof v === 'object' ? JSON.stringify(v) : String(v)]), 2);
-}
-
-async function plot(id, traces, layout) {
-  const e = el(id);
-  if (!e) return;
-  try {
-    await Plotly.newPlot(e, traces, Object.assign({}, BASE_LAYOUT, layout), PLOT_CONFIG);
-    status.plots += 1;
-  } catch (err) {
-    status.errors.push(`${id}: ${err}`);
-    console.error(`lungdose report: plot ${id} failed:`, err);
-  }
-}
+// Shared helpers and the page data (status, data, el, table, plot, ...) come from report/common.js,
+// inlined before this script.
+status.three = 'pending';
 
 // ---------- sections ----------
 function renderCase() {
@@ -148,6 +96,17 @@ async function renderBalance() {
     `<p>Lung dose ${pct(m.lungs)} of inhaled; conducting airway deposition fraction CADF = ${fix(cadf, 3)}.` +
       (m.balanced === false ? ' <strong>Counts do not balance.</strong>' : ' Counts balance exactly.') + '</p>',
   );
+  // Several breaths: the deposition fraction of each breath as measured at the mouth.
+  const pb = (data.deposition || {}).per_breath;
+  if (pb && Array.isArray(pb.breaths) && pb.breaths.length > 1) {
+    const ss = pb.steady_state || {};
+    const list = pb.breaths.map((b) => `${b.breath}: ${pct(b.deposition_fraction)}`).join(', ');
+    el('balance-table').insertAdjacentHTML(
+      'beforeend',
+      `<p>Per breath, 1 − exhaled / inhaled: ${escapeHtml(list)}. Steady state ${pct(ss.deposition_fraction)} ± ` +
+        `${pct(ss.standard_error)} (breaths ${escapeHtml(ss.first_breath)}–${escapeHtml(ss.last_breath)}).</p>`,
+    );
+  }
 }
 
 async function renderLobes() {
@@ -504,18 +463,9 @@ async function render3d() {
 
 // ---------- main ----------
 async function main() {
-  document.title = data.title || document.title;
-  if (data.title) el('title').textContent = data.title;
+  setTitle();
   renderCase();
-  const sections = [renderBalance, renderLobes, renderCentralPeripheral, renderGenerations, renderSize, renderBreathing];
-  for (const s of sections) {
-    try {
-      await s();
-    } catch (err) {
-      status.errors.push(`${s.name}: ${err}`);
-      console.error('lungdose report:', s.name, err);
-    }
-  }
+  await runSections([renderBalance, renderLobes, renderCentralPeripheral, renderGenerations, renderSize, renderBreathing]);
   try {
     await render3d();
   } catch (err) {
@@ -524,11 +474,8 @@ async function main() {
     console.error('lungdose report: 3D view failed:', err);
     el('view3d').insertAdjacentHTML('beforeend', `<div class="message">The 3D view failed: ${escapeHtml(err)}</div>`);
   }
-  document.body.dataset.ready = '1';
+  finish();
 }
 
-if (typeof Plotly === 'undefined') {
-  console.error('lungdose report: plotly.js is not inlined in this report');
-  status.errors.push('plotly missing');
-}
+if (typeof Plotly === 'undefined') console.error('lungdose report: plotly.js is not inlined in this report');
 main();

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "config/load.hpp"
@@ -14,6 +15,7 @@
 #include "core/progress.hpp"
 #include "io/pipeline.hpp"
 #include "io/study.hpp"
+#include "io/validation.hpp"
 
 namespace {
 
@@ -35,6 +37,42 @@ int run_stage(const std::string& command, const std::string& case_path, lungdose
   info.command = command;
   lungdose::io::run_pipeline(cfg, last, info);
   return kExitOk;
+}
+
+/// `lungdose validate`: every dataset is read and checked before any runs (exit 2 on bad input); exit 1
+/// when a dataset is outside its tolerance or did not run, 0 when all are within.
+int run_validate(const std::vector<std::string>& names, bool quick, const std::string& out_dir, const Globals& g) {
+  namespace io = lungdose::io;
+  LD_CHECK_INPUT(lungdose::mpi::size() == 1, "validate runs in one process; start it without mpirun ({} ranks)",
+                 lungdose::mpi::size());
+  const auto dir = io::validation_data_dir();
+  io::ValidationOptions opt;
+  opt.out_dir = out_dir;
+  opt.case_file = (std::filesystem::path(dir) / "validation_case.toml").string();
+  opt.overrides = g.overrides;
+  opt.quick = quick;
+  if (quick) opt.standard_error = io::kQuickStandardError;
+  opt.threads = lungdose::thread_count();
+  opt.quiet = g.quiet;
+  std::vector<io::ValidationDataset> datasets;
+  std::vector<std::string> problems;
+  for (const auto& file : io::validation_dataset_files(dir, names)) {
+    try {
+      datasets.push_back(io::read_validation_dataset(file, opt.case_file, opt.overrides));
+    } catch (const lungdose::InputError& e) {
+      problems.push_back(e.what());
+    }
+  }
+  if (!problems.empty()) {
+    std::string msg;
+    for (const auto& p : problems) msg += (msg.empty() ? "" : "\n") + p;
+    throw lungdose::InputError(msg);
+  }
+  const auto summary = io::run_validation(datasets, opt);
+  io::write_validation_outputs(summary, opt);
+  if (!g.quiet) std::fputs(io::validation_table(summary).c_str(), stdout);
+  spdlog::info("validate: validation.csv, validation_summary.json and validation_report.html in {}", out_dir);
+  return summary.all_within() ? kExitOk : kExitInternal;
 }
 
 }  // namespace
@@ -74,6 +112,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> sweep_params;
   auto* sweep = add_case_command("sweep", "Sweep one or two case keys over values: regional deposition curves");
   sweep->add_option("--param", sweep_params, "KEY=v1,v2,... or KEY=start:stop:count[:log] (one or two)")->required();
+  std::vector<std::string> dataset_names;
+  bool quick = false;
+  auto* validate = app.add_subcommand(
+      "validate", "Run the in-vivo deposition datasets (data/validation/) and compare predicted with measured: "
+                  "validation.csv, validation_report.html; exit 1 when a dataset is outside its tolerance");
+  validate->add_option("--dataset", dataset_names, "Dataset name (file stem in data/validation/) or CSV file (repeatable); default: all");
+  validate->add_flag("--quick", quick, "A few points per dataset with larger standard errors (checks the machinery, not the physics)");
   auto* config = app.add_subcommand("config", "Print the default case or the reference of every key");
   bool print_default = false, print_markdown = false;
   auto* o1 = config->add_flag("--default", print_default, "Print the default case as TOML");
@@ -119,6 +164,7 @@ int main(int argc, char** argv) {
       return kExitOk;
     }
     if (*subject) return run_stage("subject", case_path, lungdose::io::LastStage::Subject, g);
+    if (*validate) return run_validate(dataset_names, quick, out_dir_given ? g.out_dir : "lungdose-validation", g);
   } catch (const lungdose::InputError& e) {
     if (lungdose::mpi::is_root()) std::fprintf(stderr, "lungdose: error: %s\n", e.what());
     return kExitInput;

@@ -65,9 +65,11 @@ InhaledParticles make_particles(const AerosolOptions& opts, double seeding_rate,
 /// Several breaths in a row: the particles of breath k follow those of breath k-1 and their ids
 /// continue, so the set equals concatenating make_particles per breath with running first_id.
 /// @param count_per_breath  0: from the rate and each breath's inhalation time
+/// @param first_id          id of the first particle (a further batch of the same breaths continues
+///                          the ids of an earlier one, so its random streams are new)
 InhaledParticles make_particles(const AerosolOptions& opts, double seeding_rate,
                                 std::span<const BreathForFilter> breaths, std::uint64_t seed,
-                                std::size_t count_per_breath = 0);
+                                std::size_t count_per_breath = 0, std::uint64_t first_id = 0);
 
 /// Mass carried by every particle under mass-weighted sampling (see above) [kg].
 double equal_particle_mass(const AerosolOptions& opts);

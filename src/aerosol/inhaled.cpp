@@ -160,10 +160,11 @@ InhaledParticles make_particles(const AerosolOptions& opts, double seeding_rate,
 
 InhaledParticles make_particles(const AerosolOptions& opts, double seeding_rate,
                                 std::span<const BreathForFilter> breaths, std::uint64_t seed,
-                                std::size_t count_per_breath) {
+                                std::size_t count_per_breath, std::uint64_t first_id) {
   InhaledParticles all;
   all.density = opts.density;
-  std::uint64_t next_id = 0;
+  all.first_id = first_id;
+  std::uint64_t next_id = first_id;
   for (const auto& b : breaths) {
     InhaledParticles one = make_particles(opts, seeding_rate, b, seed, count_per_breath, next_id);
     next_id += one.size();

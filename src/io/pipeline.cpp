@@ -17,6 +17,7 @@
 #include "core/mpi.hpp"
 #include "core/progress.hpp"
 #include "core/timer.hpp"
+#include "core/units.hpp"
 #include "flow/breathing.hpp"
 #include "flow/solve_flow.hpp"
 #include "geometry/build_subject.hpp"
@@ -38,22 +39,6 @@ double peak_memory_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return double(u.ru_maxrss) / 1024.0;  // ru_maxrss is in kilobytes on Linux
-}
-
-/// The seeding windows of the breathing manoeuvre, with what the mouth-throat filter needs.
-std::vector<aerosol::BreathForFilter> breaths_of(const flow::FlowOptions& opts) {
-  const flow::BreathingPattern pattern(opts.breathing);
-  std::vector<aerosol::BreathForFilter> out;
-  for (const auto& w : pattern.inhalations()) {
-    aerosol::BreathForFilter b;
-    b.inhalation_start = w.start;
-    b.inhalation_end = w.end;
-    b.mean_inspiratory_flow = pattern.mean_flow(w.start, w.end);
-    b.tidal_volume = pattern.volume(w.end) - pattern.volume(w.start);
-    out.push_back(b);
-  }
-  LD_CHECK_INPUT(!out.empty(), "breathing: the breathing pattern has no inhalation, so no aerosol is inhaled");
-  return out;
 }
 
 /// Particles [begin, end) of a set, keeping their global ids.
@@ -123,7 +108,69 @@ constexpr std::size_t kOutcomeBytes =
 
 }  // namespace
 
-nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const RunInfo& info) {
+std::vector<aerosol::BreathForFilter> inhalation_breaths(const flow::FlowOptions& opts) {
+  const flow::BreathingPattern pattern(opts.breathing);
+  std::vector<aerosol::BreathForFilter> out;
+  for (const auto& w : pattern.inhalations()) {
+    aerosol::BreathForFilter b;
+    b.inhalation_start = w.start;
+    b.inhalation_end = w.end;
+    b.mean_inspiratory_flow = pattern.mean_flow(w.start, w.end);
+    b.tidal_volume = pattern.volume(w.end) - pattern.volume(w.start);
+    out.push_back(b);
+  }
+  LD_CHECK_INPUT(!out.empty(), "breathing: the breathing pattern has no inhalation, so no aerosol is inhaled");
+  return out;
+}
+
+std::uint64_t particle_seed(const config::CaseConfig& cfg) { return cfg.particles.seed ? cfg.particles.seed : cfg.run.seed; }
+
+namespace {
+
+RunFigures figures_of(const config::CaseConfig& cfg, const analysis::DepositionReport& dep) {
+  RunFigures f;
+  f.complete = true;
+  f.mmad_um = cfg.aerosol.mmad / units::kMicrometre;
+  f.gsd = cfg.aerosol.gsd;
+  f.tidal_volume_mL = cfg.flow.breathing.tidal_volume / units::kMillilitre;
+  f.particles = std::uint64_t(dep.particle_count);
+  const auto& mt = dep.of_fate(particles::Fate::MouthThroat);
+  f.mouth_throat = dep.of_inhaled(mt);
+  f.airways = dep.of_inhaled(dep.conducting);
+  f.alveolar = dep.of_inhaled(dep.alveolar);
+  f.lungs = dep.of_inhaled(dep.lungs);
+  f.deposited = dep.of_inhaled(mt + dep.lungs);
+  f.exhaled = dep.of_inhaled(dep.of_fate(particles::Fate::Exhaled));
+  f.airborne = dep.of_inhaled(dep.of_fate(particles::Fate::Airborne));
+  f.cadf = dep.cadf;
+  double volume = 0;
+  for (double v : dep.lobe_volume) volume += v;
+  for (int l = 0; l < geometry::kLobeCount; ++l) {
+    f.lobe_deposition[std::size_t(l)] = dep.of_lungs(dep.lobe[std::size_t(l)]);
+    f.lobe_volume[std::size_t(l)] = volume > 0 ? dep.lobe_volume[std::size_t(l)] / volume : RunFigures::kNaN;
+  }
+  f.right = dep.of_lungs(dep.lung[0]);
+  f.left = dep.of_lungs(dep.lung[1]);
+  f.midline = dep.of_lungs(dep.midline);
+  for (int s = 0; s < 2; ++s) {
+    const auto& cp = dep.central_peripheral[std::size_t(s)];
+    f.central_peripheral[std::size_t(s)] = {cp.central_fraction(), cp.peripheral_fraction(), cp.c_to_p(), cp.nc_to_p()};
+  }
+  f.has_region = dep.has_region;
+  if (dep.has_region) {
+    f.region_normalised = dep.region.normalised;
+    f.rest_normalised = dep.non_region.normalised;
+  }
+  for (const auto& name : analysis::region_names()) {
+    const auto v = analysis::predicted_fraction(dep, name);
+    f.regions[name] = v ? *v : RunFigures::kNaN;
+  }
+  return f;
+}
+
+}  // namespace
+
+nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const RunInfo& info, RunFigures* figures) {
   const bool split = info.split_particles && mpi::size() > 1;
   const bool root = !split || mpi::is_root();  // the rank that writes files
   const fs::path out(info.out_dir);
@@ -203,8 +250,8 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
 
   // Stage 4: aerosol.
   sw = Stopwatch();
-  const std::uint64_t pseed = cfg.particles.seed ? cfg.particles.seed : cfg.run.seed;
-  const auto breaths = breaths_of(flow_opts);
+  const std::uint64_t pseed = particle_seed(cfg);
+  const auto breaths = inhalation_breaths(flow_opts);
   const auto all = aerosol::make_particles(cfg.aerosol, cfg.particles.seeding_rate, breaths, pseed, cfg.particles.count);
   timings["aerosol"] = sw.seconds();
 
@@ -281,7 +328,12 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   write_report((out / "report.html").string(), report_data(rin));
   timings["analysis"] = sw.seconds();
   if (!info.quiet) std::fputs(terminal_summary(dep).c_str(), stdout);
-  return finish();
+  auto manifest_out = finish();
+  if (figures) {
+    *figures = figures_of(cfg, dep);
+    figures->total_time_s = timings["total"].get<double>();
+  }
+  return manifest_out;
 }
 
 }  // namespace lungdose::io

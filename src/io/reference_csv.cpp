@@ -8,48 +8,10 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "io/csv.hpp"
 
 namespace lungdose::io {
 
-namespace {
-
-std::string trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return std::string(s.substr(b, e - b + 1));
-}
-
-/// Split one CSV line (RFC 4180 quoting within the line).
-std::vector<std::string> split(std::string_view line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        cur += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        cur += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.push_back(trim(cur));
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  out.push_back(trim(cur));
-  return out;
-}
-
-}  // namespace
 
 std::vector<analysis::ReferenceFraction> parse_reference_fractions(std::string_view text, const std::string& source) {
   std::vector<analysis::ReferenceFraction> rows;
@@ -64,9 +26,9 @@ std::vector<analysis::ReferenceFraction> parse_reference_fractions(std::string_v
     const auto line = text.substr(pos, end == std::string_view::npos ? std::string_view::npos : end - pos);
     pos = end == std::string_view::npos ? text.size() + 1 : end + 1;
     ++line_no;
-    const auto t = trim(line);
+    const auto t = trim_field(line);
     if (t.empty() || t[0] == '#') continue;
-    const auto fields = split(line);
+    const auto fields = split_csv_line(line);
     if (col_case < 0 && col_region < 0 && col_value < 0 && header_fields == 0) {
       header_fields = fields.size();
       for (int i = 0; i < int(fields.size()); ++i) {

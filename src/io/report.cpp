@@ -255,6 +255,11 @@ ReportAssets load_report_assets(const fs::path& root) {
   const Item items[] = {{&a.template_html, "report/template.html", true},
                         {&a.style_css, "report/report.css", true},
                         {&a.report_js, "report/report.js", true},
+                        {&a.common_js, "report/common.js", true},
+                        {&a.page_html, "report/page.html", true},
+                        {&a.study_js, "report/study.js", true},
+                        {&a.sweep_js, "report/sweep.js", true},
+                        {&a.validation_js, "report/validation.js", true},
                         {&a.plotly_js, "node_modules/plotly.js-dist-min/plotly.min.js", true},
                         {&a.three_core_js, "node_modules/three/build/three.core.js", false},
                         {&a.three_module_js, "node_modules/three/build/three.module.js", true},
@@ -317,29 +322,14 @@ std::string escape_for_script(std::string_view text) {
   return out;
 }
 
-std::string render_report(const nlohmann::json& report_data, const ReportAssets& assets) {
-  LD_CHECK_INPUT(report_data.is_object(), "report.html: the report data must be a JSON object, not {}",
-                 report_data.type_name());
-  const std::string title = report_data.contains("title") && report_data["title"].is_string()
-                                ? report_data["title"].get<std::string>()
-                                : std::string("lungdose report");
-  auto value_of = [&](std::string_view name) -> std::string {
-    if (name == "TITLE") return html_escape(title);
-    if (name == "REPORT_CSS") return assets.style_css;  // CSS inside <style>: only "</style" could end it
-    if (name == "PLOTLY_JS") return escape_for_script(assets.plotly_js);
-    if (name == "THREE_CORE_JS") return escape_for_script(assets.three_core_js);
-    if (name == "THREE_MODULE_JS") return escape_for_script(assets.three_module_js);
-    if (name == "ORBIT_CONTROLS_JS") return escape_for_script(assets.orbit_controls_js);
-    if (name == "REPORT_JS") return escape_for_script(assets.report_js);
-    if (name == "REPORT_DATA") return json_for_script(report_data);
-    throw InternalError(fmt::format("report template ({}): unknown placeholder @@{}@@", assets.origin, name));
-  };
-  // One pass over the template: placeholders are @@NAME@@, optionally wrapped in /* */ so that the
-  // raw template stays valid CSS/JS. Inserted text is never scanned again.
-  const std::string& t = assets.template_html;
+namespace {
+
+/// One pass over a template: placeholders are @@NAME@@, optionally wrapped in /* */ so that the raw
+/// template stays valid CSS/JS. Inserted text is never scanned again.
+template <class ValueOf>
+std::string fill_template(const std::string& t, std::size_t extra, const ValueOf& value_of) {
   std::string out;
-  out.reserve(t.size() + assets.plotly_js.size() + assets.three_core_js.size() + assets.three_module_js.size() +
-              (1 << 20));
+  out.reserve(t.size() + extra + (1 << 20));
   std::size_t pos = 0;
   while (true) {
     const auto open = t.find("@@", pos);
@@ -365,6 +355,53 @@ std::string render_report(const nlohmann::json& report_data, const ReportAssets&
   }
   out.append(t, pos, std::string::npos);
   return out;
+}
+
+std::string title_of(const nlohmann::json& data, const char* fallback) {
+  return data.contains("title") && data["title"].is_string() ? data["title"].get<std::string>() : std::string(fallback);
+}
+
+}  // namespace
+
+std::string render_report(const nlohmann::json& report_data, const ReportAssets& assets) {
+  LD_CHECK_INPUT(report_data.is_object(), "report.html: the report data must be a JSON object, not {}",
+                 report_data.type_name());
+  const std::string title = title_of(report_data, "lungdose report");
+  auto value_of = [&](std::string_view name) -> std::string {
+    if (name == "TITLE") return html_escape(title);
+    if (name == "REPORT_CSS") return assets.style_css;  // CSS inside <style>: only "</style" could end it
+    if (name == "PLOTLY_JS") return escape_for_script(assets.plotly_js);
+    if (name == "THREE_CORE_JS") return escape_for_script(assets.three_core_js);
+    if (name == "THREE_MODULE_JS") return escape_for_script(assets.three_module_js);
+    if (name == "ORBIT_CONTROLS_JS") return escape_for_script(assets.orbit_controls_js);
+    if (name == "COMMON_JS") return escape_for_script(assets.common_js);
+    if (name == "REPORT_JS") return escape_for_script(assets.report_js);
+    if (name == "REPORT_DATA") return json_for_script(report_data);
+    throw InternalError(fmt::format("report template ({}): unknown placeholder @@{}@@", assets.origin, name));
+  };
+  return fill_template(assets.template_html,
+                       assets.plotly_js.size() + assets.three_core_js.size() + assets.three_module_js.size(), value_of);
+}
+
+std::string render_page(std::string_view page_js, const nlohmann::json& data, const ReportAssets& assets) {
+  LD_CHECK_INPUT(data.is_object(), "page: the page data must be a JSON object, not {}", data.type_name());
+  const std::string title = title_of(data, "lungdose");
+  auto value_of = [&](std::string_view name) -> std::string {
+    if (name == "TITLE") return html_escape(title);
+    if (name == "REPORT_CSS") return assets.style_css;
+    if (name == "PLOTLY_JS") return escape_for_script(assets.plotly_js);
+    if (name == "COMMON_JS") return escape_for_script(assets.common_js);
+    if (name == "PAGE_JS") return escape_for_script(page_js);
+    if (name == "REPORT_DATA") return json_for_script(data);
+    throw InternalError(fmt::format("page template ({}): unknown placeholder @@{}@@", assets.origin, name));
+  };
+  return fill_template(assets.page_html, assets.plotly_js.size(), value_of);
+}
+
+void write_page(const std::string& path, Page page, const nlohmann::json& data) {
+  const auto& a = default_report_assets();
+  const std::string& js = page == Page::Study ? a.study_js : page == Page::Sweep ? a.sweep_js : a.validation_js;
+  write_file_atomic(path, render_page(js, data, a));
 }
 
 void write_report(const std::string& path, const nlohmann::json& report_data, const ReportAssets& assets) {

@@ -5,7 +5,8 @@
 /// size distributions, the breathing trace and lung volume, and an interactive 3D view of the airway
 /// tree coloured by deposited dose with the alveolar clusters as points.
 ///
-/// Front end (report/ in the source tree): template.html, report.css and report.js (an ES module), with
+/// Front end (report/ in the source tree): template.html, report.css, common.js (helpers shared by every
+/// page) and report.js (ES modules, inlined one after the other into one module script), with
 /// plotly.js (npm plotly.js-dist-min, a classic global script) and three.js (npm three >= 0.160 is
 /// ES modules only: build/three.core.js, build/three.module.js and examples/jsm/controls/
 /// OrbitControls.js). All are inlined: plotly as a classic <script>; the three modules as inert
@@ -14,6 +15,10 @@
 /// Inlined text is made safe for <script> by escaping "</script", "<script" and "<!--" as
 /// "\x3C/script", "\x3Cscript", "\x3C!--" (these only occur inside JS string and regex literals, where
 /// the escape means the same).
+///
+/// The study, sweep and validation pages (render_page) use the same style and helpers: page.html with
+/// report.css, plotly, common.js and the page's own script (report/study.js, sweep.js, validation.js),
+/// which builds its sections from the page data (each script documents its data).
 ///
 /// Where the assets come from at run time (default_report_assets()), in order:
 ///  1. the folder in the environment variable LUNGDOSE_REPORT_ASSETS (holding report/ and node_modules/);
@@ -77,6 +82,11 @@ struct ReportAssets {
   std::string template_html;      ///< report/template.html
   std::string style_css;          ///< report/report.css
   std::string report_js;          ///< report/report.js
+  std::string common_js;          ///< report/common.js: helpers shared by every page
+  std::string page_html;          ///< report/page.html: template of the study, sweep and validation pages
+  std::string study_js;           ///< report/study.js
+  std::string sweep_js;           ///< report/sweep.js
+  std::string validation_js;      ///< report/validation.js
   std::string plotly_js;          ///< node_modules/plotly.js-dist-min/plotly.min.js
   std::string three_core_js;      ///< node_modules/three/build/three.core.js (empty for three < 0.171)
   std::string three_module_js;    ///< node_modules/three/build/three.module.js
@@ -99,6 +109,16 @@ std::string render_report(const nlohmann::json& report_data, const ReportAssets&
 void write_report(const std::string& path, const nlohmann::json& report_data);
 /// Same with explicit assets.
 void write_report(const std::string& path, const nlohmann::json& report_data, const ReportAssets& assets);
+
+/// The HTML text of a study, sweep or validation page: page.html with the assets, the page's script
+/// (`page_js`, e.g. assets.study_js) and its data inlined; the title is data["title"].
+/// @pre data is an object (InputError otherwise).
+std::string render_page(std::string_view page_js, const nlohmann::json& data, const ReportAssets& assets);
+
+/// Which page script write_page uses.
+enum class Page { Study, Sweep, Validation };
+/// Write a page to `path` atomically, with default_report_assets().
+void write_page(const std::string& path, Page page, const nlohmann::json& data);
 
 /// Text made safe to inline inside <script>...</script> (see above).
 std::string escape_for_script(std::string_view text);

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -16,6 +17,7 @@
 #include "core/error.hpp"
 #include "core/mpi.hpp"
 #include "core/timer.hpp"
+#include "geometry/lobe.hpp"
 #include "io/pipeline.hpp"
 #include "io/reference_csv.hpp"
 #include "io/report.hpp"
@@ -23,6 +25,14 @@
 namespace lungdose::io {
 
 namespace fs = std::filesystem;
+
+// The typed case figures travel between MPI ranks as CBOR; these define their fields once (ADL needs
+// them in the namespace of RunFigures).
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(RunFigures::Side, central, peripheral, c_to_p, nc_to_p)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(RunFigures, complete, mmad_um, gsd, tidal_volume_mL, particles, mouth_throat, airways,
+                                   alveolar, lungs, deposited, exhaled, airborne, cadf, lobe_deposition, lobe_volume, right,
+                                   left, midline, central_peripheral, has_region, region_normalised, rest_normalised,
+                                   total_time_s, regions)
 
 namespace {
 
@@ -52,143 +62,79 @@ std::string resolve(const std::string& path, const fs::path& dir) {
   return (dir / path).string();
 }
 
-double num(const nlohmann::json& j, std::initializer_list<const char*> path) {
-  const nlohmann::json* p = &j;
-  for (const char* k : path) {
-    if (!p->is_object() || !p->contains(k)) return std::nan("");
-    p = &(*p)[k];
-  }
-  return p->is_number() ? p->get<double>() : std::nan("");
-}
-
 std::string csv_num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : ""; }
 
-/// The headline figures of one case, from its summary.json.
-struct CaseRow {
-  StudyCase c;
-  nlohmann::json summary;
+/// Finite numbers as JSON numbers, NaN and infinities as null.
+nlohmann::json num_json(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+/// One case of a study as run: its figures (from the in-memory results of its pipeline) or its error.
+struct CaseOutcome {
+  bool ok = false;
+  std::string error;
+  RunFigures figures;
 };
 
-const char* kLobes[] = {"RUL", "RML", "RLL", "LUL", "LLL"};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(CaseOutcome, ok, error, figures)
 
 void put(std::string& s, double v) {
   s.push_back(',');
   s += csv_num(v);
 }
 
-std::string summary_csv(const std::vector<CaseRow>& rows) {
+std::string summary_csv(const Study& study, const std::vector<CaseOutcome>& outcomes) {
   std::string s = "case,subject,aerosol,breathing";
   s += ",mmad_um,gsd,tidal_volume_mL,particles,mouth_throat,airways,alveolar,exhaled,airborne,deposited,cadf";
-  for (const char* l : kLobes) s += fmt::format(",{}_deposition,{}_volume", l, l);
+  for (const auto l : geometry::kLobeNames) s += fmt::format(",{}_deposition,{}_volume", l, l);
   s += ",right,left,midline,central_right,peripheral_right,c_to_p_right,nc_to_p_right,central_left,peripheral_left,"
        "c_to_p_left,nc_to_p_left,region_normalised,rest_normalised,total_time_s\n";
-  for (const auto& r : rows) {
-    const auto& j = r.summary;
-    s += fmt::format("{},{},{},{}", r.c.id, r.c.subject, r.c.aerosol, r.c.breathing);
-    const auto& aw = j["case"]["as_written"];
-    put(s, num(aw, {"aerosol", "mmad_um"}));
-    put(s, num(aw, {"aerosol", "gsd"}));
-    put(s, num(aw, {"breathing", "tidal_volume_mL"}));
-    put(s, num(j, {"particles", "count"}));
-    for (const char* k : {"mouth_throat", "airways", "alveolar", "exhaled", "airborne", "deposited"})
-      put(s, num(j, {"mass_balance", k}));
-    put(s, num(j, {"deposition", "cadf"}));
-    const double total_v = [&] {
-      double t = 0;
-      for (const char* l : kLobes) t += num(j, {"subject", "lobes", l, "gas_volume_mL"});
-      return t;
-    }();
-    for (const char* l : kLobes)
-    {
-      put(s, num(j, {"deposition", "lobes", l}));
-      put(s, num(j, {"subject", "lobes", l, "gas_volume_mL"}) / total_v);
+  for (std::size_t i = 0; i < study.cases.size(); ++i) {
+    if (!outcomes[i].ok) continue;
+    const auto& c = study.cases[i];
+    const auto& f = outcomes[i].figures;
+    s += fmt::format("{},{},{},{}", c.id, c.subject, c.aerosol, c.breathing);
+    for (double v : {f.mmad_um, f.gsd, f.tidal_volume_mL, double(f.particles), f.mouth_throat, f.airways, f.alveolar,
+                     f.exhaled, f.airborne, f.deposited, f.cadf})
+      put(s, v);
+    for (std::size_t l = 0; l < f.lobe_deposition.size(); ++l) {
+      put(s, f.lobe_deposition[l]);
+      put(s, f.lobe_volume[l]);
     }
-    put(s, num(j, {"deposition", "lungs", "right"}));
-    put(s, num(j, {"deposition", "lungs", "left"}));
-    put(s, num(j, {"deposition", "lungs_midline"}));
-    for (const char* side : {"right", "left"})
-      for (const char* k : {"central", "peripheral", "c_to_p", "nc_to_p"})
-        put(s, num(j, {"deposition", "central_peripheral", side, k}));
-    put(s, num(j, {"deposition", "region", "region", "normalised"}));
-    put(s, num(j, {"deposition", "region", "rest", "normalised"}));
-    put(s, num(j, {"timings_s", "total"}));
+    for (double v : {f.right, f.left, f.midline}) put(s, v);
+    for (const auto& cp : f.central_peripheral)
+      for (double v : {cp.central, cp.peripheral, cp.c_to_p, cp.nc_to_p}) put(s, v);
+    put(s, f.has_region ? f.region_normalised : RunFigures::kNaN);
+    put(s, f.has_region ? f.rest_normalised : RunFigures::kNaN);
+    put(s, f.total_time_s);
     s.push_back('\n');
   }
   return s;
 }
 
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
+/// One case in study_summary.json and on the study page.
+nlohmann::json case_json(const StudyCase& c, const RunFigures& f) {
+  nlohmann::json r = {{"id", c.id}, {"subject", c.subject}, {"aerosol", c.aerosol}, {"breathing", c.breathing}};
+  r["mouth_throat"] = num_json(f.mouth_throat);
+  r["airways"] = num_json(f.airways);
+  r["alveolar"] = num_json(f.alveolar);
+  r["exhaled"] = num_json(f.exhaled);
+  r["airborne"] = num_json(f.airborne);
+  r["cadf"] = num_json(f.cadf);
+  for (int l = 0; l < geometry::kLobeCount; ++l) {
+    r["lobes"][std::string(geometry::kLobeNames[l])] = num_json(f.lobe_deposition[std::size_t(l)]);
+    r["volume"][std::string(geometry::kLobeNames[l])] = num_json(f.lobe_volume[std::size_t(l)]);
   }
-  return o;
+  for (int s = 0; s < 2; ++s) {
+    const auto& cp = f.central_peripheral[std::size_t(s)];
+    r["cp"][std::string(geometry::kSideNames[s])] = {{"central", num_json(cp.central)},
+                                                      {"peripheral", num_json(cp.peripheral)},
+                                                      {"c_to_p", num_json(cp.c_to_p)},
+                                                      {"nc_to_p", num_json(cp.nc_to_p)}};
+  }
+  r["region"] = f.has_region
+                    ? nlohmann::json{{"region", num_json(f.region_normalised)}, {"rest", num_json(f.rest_normalised)}}
+                    : nlohmann::json(nullptr);
+  return r;
 }
-
-/// A self-contained study page: case table with links, and distribution plots (plotly, inlined).
-std::string study_html(const std::string& title, const nlohmann::json& data, const std::string& plot_js) {
-  const std::string plotly = escape_for_script(default_report_assets().plotly_js);
-  std::string h = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + html_escape(title) +
-                  "</title>\n<style>body{font-family:system-ui,sans-serif;margin:2em;max-width:1200px}"
-                  "table{border-collapse:collapse;font-size:0.85em}td,th{border:1px solid #ccc;padding:3px 6px;text-align:right}"
-                  ".plot{width:100%;height:420px}</style>\n<script>" + plotly + "</script></head><body>\n<h1>" +
-                  html_escape(title) + "</h1>\n<div id=\"content\"></div>\n<script>\nconst DATA = " +
-                  escape_for_script(data.dump()) + ";\n" + plot_js + "\n</script></body></html>\n";
-  return h;
-}
-
-const char* kStudyJs = R"JS(
-const c = document.getElementById('content');
-function el(tag, html) { const e = document.createElement(tag); if (html) e.innerHTML = html; c.appendChild(e); return e; }
-function plot(title, traces, layout) {
-  el('h2', title);
-  const d = el('div'); d.className = 'plot';
-  Plotly.newPlot(d, traces, Object.assign({margin: {t: 20}}, layout || {}), {responsive: true});
-}
-const cases = DATA.cases;
-let t = '<tr><th>case</th><th>subject</th><th>aerosol</th><th>breathing</th><th>mouth-throat</th><th>airways</th>' +
-        '<th>alveolar</th><th>exhaled</th><th>CADF</th><th>report</th></tr>';
-for (const r of cases) {
-  const f = (x) => (x === null || x === undefined) ? '' : (100 * x).toFixed(1) + ' %';
-  t += `<tr><td>${r.id}</td><td>${r.subject}</td><td>${r.aerosol}</td><td>${r.breathing}</td><td>${f(r.mouth_throat)}</td>` +
-       `<td>${f(r.airways)}</td><td>${f(r.alveolar)}</td><td>${f(r.exhaled)}</td><td>${f(r.cadf)}</td>` +
-       `<td><a href="${r.id}/report.html">report</a></td></tr>`;
-}
-el('h2', 'Cases'); el('table', t);
-if (DATA.failed && DATA.failed.length) el('p', '<b>Failed cases:</b> ' + DATA.failed.map(f => f.id + ': ' + f.error).join('<br>'));
-const lobes = ['RUL', 'RML', 'RLL', 'LUL', 'LLL'];
-const dep = [], vol = [];
-for (const l of lobes) {
-  dep.push({type: 'box', name: l, y: cases.map(r => r.lobes[l]), boxpoints: 'all', jitter: 0.4, marker: {color: '#1f77b4'}, legendgroup: 'd', showlegend: l === 'RUL', text: cases.map(r => r.id)});
-  vol.push({type: 'box', name: l, y: cases.map(r => r.volume[l]), boxpoints: 'all', jitter: 0.4, marker: {color: '#aaaaaa'}, legendgroup: 'v', showlegend: l === 'RUL'});
-}
-dep[0].legendgroup = 'd'; dep.forEach(d => d.name = d.name); dep[0].showlegend = true;
-plot('Lobar deposition (fraction of lung dose, blue) next to lobar gas volume fraction (grey), all cases',
-     dep.map((d, i) => Object.assign(d, {x: cases.map(() => lobes[i] + ' deposition')})).concat(
-     vol.map((v, i) => Object.assign(v, {x: cases.map(() => lobes[i] + ' volume')}))), {showlegend: false, yaxis: {title: 'fraction'}});
-plot('Central / peripheral ratio per lung (C/P and volume-normalised nC/P)', [
-  {type: 'box', name: 'C/P right', y: cases.map(r => r.cp.right.c_to_p), boxpoints: 'all'},
-  {type: 'box', name: 'nC/P right', y: cases.map(r => r.cp.right.nc_to_p), boxpoints: 'all'},
-  {type: 'box', name: 'C/P left', y: cases.map(r => r.cp.left.c_to_p), boxpoints: 'all'},
-  {type: 'box', name: 'nC/P left', y: cases.map(r => r.cp.left.nc_to_p), boxpoints: 'all'}], {showlegend: false});
-plot('Mass balance (fractions of the inhaled mass), all cases', ['mouth_throat', 'airways', 'alveolar', 'exhaled', 'airborne'].map(k =>
-  ({type: 'box', name: k, y: cases.map(r => r[k]), boxpoints: 'all'})), {showlegend: false});
-if (DATA.region_cases && DATA.region_cases.length) {
-  plot('Volume-normalised deposition: region vs rest of the lung', [
-    {type: 'bar', name: 'region (e.g. fibrotic)', x: DATA.region_cases.map(r => r.id), y: DATA.region_cases.map(r => r.region)},
-    {type: 'bar', name: 'rest', x: DATA.region_cases.map(r => r.id), y: DATA.region_cases.map(r => r.rest)}], {barmode: 'group'});
-}
-if (DATA.metrics) {
-  const m = DATA.metrics, pts = m.points;
-  plot(`Predicted vs measured fractions (Pearson r = ${m.pearson === null ? 'n/a' : m.pearson.toFixed(3)})`, [
-    {type: 'scatter', mode: 'markers', x: pts.map(p => p.measured), y: pts.map(p => p.predicted), text: pts.map(p => p.case + ' ' + p.region), name: 'points'},
-    {type: 'scatter', mode: 'lines', x: [0, 1], y: [0, 1], name: 'identity'}], {xaxis: {title: 'measured'}, yaxis: {title: 'predicted'}});
-  plot('Misattributed mass error (predicted - measured)', [{type: 'box', y: pts.map(p => p.predicted - p.measured), boxpoints: 'all', name: 'error'}]);
-}
-)JS";
 
 }  // namespace
 
@@ -313,103 +259,132 @@ Study read_study(const std::string& path) {
   return s;
 }
 
-nlohmann::json run_study(const Study& study, const StudyRunInfo& info) {
+namespace {
+
+/// Runs the cases of a study, round robin over the ranks (each case whole on one rank), and returns
+/// every case's outcome on rank 0 (gathered from the other ranks; empty on them). A failing case does
+/// not stop the others: its error is written next to its outputs (error.txt) and returned.
+std::vector<CaseOutcome> run_cases(const Study& study, const StudyRunInfo& info) {
   if (mpi::is_root()) ensure_directory(info.out_dir);
   mpi::barrier();
   const fs::path out(info.out_dir);
-  Stopwatch sw;
-  // Cases round robin over ranks; each case runs whole on one rank (no particle split).
+  std::vector<CaseOutcome> mine(study.cases.size());
   for (std::size_t i = 0; i < study.cases.size(); ++i) {
     if (int(i % std::size_t(mpi::size())) != mpi::rank()) continue;
     const auto& c = study.cases[i];
-    auto ov = c.overrides;
-    ov.insert(ov.end(), info.overrides.begin(), info.overrides.end());
-    ov.push_back("run.name=\"" + c.id + "\"");
-    const auto cfg = config::load_case(study.base_case, ov);
     RunInfo ri;
     ri.out_dir = (out / c.id).string();
     ri.threads = info.threads;
     ri.quiet = true;
     ri.command = "study";
     ri.split_particles = false;
+    // An error.txt left by an earlier run in this folder must not mark this run as failed.
+    std::error_code ec;
+    fs::remove(fs::path(ri.out_dir) / "error.txt", ec);
     spdlog::info("study {}: case {} ({} of {}) on rank {}", study.name, c.id, i + 1, study.cases.size(), mpi::rank());
-    // A failing case does not stop the others: its error is written next to its outputs and reported
-    // in the study summary.
     try {
-      run_pipeline(cfg, LastStage::All, ri);
+      auto ov = c.overrides;
+      ov.insert(ov.end(), info.overrides.begin(), info.overrides.end());
+      ov.push_back("run.name=\"" + c.id + "\"");
+      const auto cfg = config::load_case(study.base_case, ov);
+      run_pipeline(cfg, LastStage::All, ri, &mine[i].figures);
+      mine[i].ok = mine[i].figures.complete;
+      if (!mine[i].ok) mine[i].error = "the run did not reach the analysis stage";
     } catch (const std::exception& e) {
       spdlog::error("study {}: case {} failed: {}", study.name, c.id, e.what());
+      mine[i].ok = false;
+      mine[i].error = e.what();
       ensure_directory(ri.out_dir);
       write_file_atomic(fs::path(ri.out_dir) / "error.txt", std::string(e.what()) + "\n");
     }
   }
-  mpi::barrier();
+  if (mpi::size() == 1) return mine;
+  // Every rank sends the outcomes of its own cases (CBOR of the typed records) to rank 0.
+  nlohmann::json own = nlohmann::json::array();
+  for (std::size_t i = 0; i < mine.size(); ++i)
+    if (int(i % std::size_t(mpi::size())) == mpi::rank()) own.push_back({{"index", i}, {"outcome", mine[i]}});
+  const auto cbor = nlohmann::json::to_cbor(own);
+  std::vector<char> bytes(cbor.size() + sizeof(std::uint64_t));
+  const std::uint64_t n = cbor.size();
+  std::memcpy(bytes.data(), &n, sizeof n);
+  std::memcpy(bytes.data() + sizeof n, cbor.data(), cbor.size());
+  const auto all = mpi::gather_bytes(bytes);
   if (!mpi::is_root()) return {};
+  std::vector<CaseOutcome> outcomes(study.cases.size());
+  std::size_t pos = 0;
+  while (pos < all.size()) {
+    std::uint64_t len = 0;
+    LD_ASSERT(pos + sizeof len <= all.size(), "gathered study outcomes: truncated length at byte {}", pos);
+    std::memcpy(&len, all.data() + pos, sizeof len);
+    pos += sizeof len;
+    LD_ASSERT(pos + len <= all.size(), "gathered study outcomes: {} bytes announced, {} left", len, all.size() - pos);
+    const auto part = nlohmann::json::from_cbor(all.begin() + std::ptrdiff_t(pos), all.begin() + std::ptrdiff_t(pos + len));
+    for (const auto& e : part) outcomes[e.at("index").get<std::size_t>()] = e.at("outcome").get<CaseOutcome>();
+    pos += len;
+  }
+  return outcomes;
+}
 
-  std::vector<CaseRow> rows;
+/// study_summary.csv, study_summary.json, metrics.csv and study_report.html from the case outcomes.
+nlohmann::json write_study_outputs(const Study& study, const std::vector<CaseOutcome>& outcomes, const fs::path& out,
+                                   double seconds) {
   nlohmann::json page;
+  page["title"] = "lungdose study: " + study.name;
   page["name"] = study.name;
   page["cases"] = nlohmann::json::array();
   nlohmann::json failed = nlohmann::json::array();
-  for (const auto& c : study.cases) {
-    std::ifstream in(out / c.id / "summary.json");
-    if (!in.good() || fs::exists(out / c.id / "error.txt")) {
-      std::ifstream err(out / c.id / "error.txt");
-      std::stringstream ss;
-      ss << err.rdbuf();
-      failed.push_back({{"id", c.id}, {"error", ss.str().empty() ? std::string("no summary.json") : ss.str()}});
+  std::map<std::string, const RunFigures*> done;
+  for (std::size_t i = 0; i < study.cases.size(); ++i) {
+    const auto& c = study.cases[i];
+    if (!outcomes[i].ok) {
+      failed.push_back({{"id", c.id}, {"error", outcomes[i].error.empty() ? std::string("not run") : outcomes[i].error}});
       continue;
     }
-    rows.push_back({c, nlohmann::json::parse(in)});
-    const auto& j = rows.back().summary;
-    nlohmann::json r = {{"id", c.id}, {"subject", c.subject}, {"aerosol", c.aerosol}, {"breathing", c.breathing}};
-    for (const char* k : {"mouth_throat", "airways", "alveolar", "exhaled", "airborne"}) r[k] = j["mass_balance"][k];
-    r["cadf"] = j["deposition"]["cadf"];
-    double tv = 0;
-    for (const char* l : kLobes) tv += num(j, {"subject", "lobes", l, "gas_volume_mL"});
-    for (const char* l : kLobes) {
-      r["lobes"][l] = j["deposition"]["lobes"][l];
-      r["volume"][l] = num(j, {"subject", "lobes", l, "gas_volume_mL"}) / tv;
-    }
-    r["cp"] = j["deposition"]["central_peripheral"];
-    page["cases"].push_back(r);
-    if (j["deposition"].contains("region") && j["deposition"]["region"].is_object())
-      page["region_cases"].push_back({{"id", c.id}, {"region", j["deposition"]["region"]["region"]["normalised"]},
-                                      {"rest", j["deposition"]["region"]["rest"]["normalised"]}});
+    done[c.id] = &outcomes[i].figures;
+    page["cases"].push_back(case_json(c, outcomes[i].figures));
   }
   nlohmann::json summary;
   summary["study"] = study.name;
   summary["cases"] = page["cases"];
   summary["failed_cases"] = failed;
   page["failed"] = failed;
-  summary["wall_time_s"] = sw.seconds();
+  summary["wall_time_s"] = seconds;
   summary["ranks"] = mpi::size();
   if (!study.measured.empty()) {
     const auto ref = read_reference_fractions(study.measured);
     std::vector<analysis::ComparisonPoint> pts;
-    std::set<std::string> known;
-    for (const auto& r : rows) known.insert(r.c.id);
     for (const auto& m : ref) {
-      if (!known.count(m.case_id)) continue;
-      const auto& j = std::find_if(rows.begin(), rows.end(), [&](const CaseRow& r) { return r.c.id == m.case_id; })->summary;
-      LD_CHECK_INPUT(j["regions"].contains(m.region), "{}: region \"{}\" is not a known region name", study.measured, m.region);
-      if (j["regions"][m.region].is_null()) continue;
-      pts.push_back({m.case_id, m.region, j["regions"][m.region].get<double>(), m.fraction});
+      const auto it = done.find(m.case_id);
+      if (it == done.end()) continue;
+      const auto r = it->second->regions.find(m.region);
+      LD_CHECK_INPUT(r != it->second->regions.end(), "{}: region \"{}\" is not a known region name", study.measured, m.region);
+      if (!std::isfinite(r->second)) continue;
+      pts.push_back({m.case_id, m.region, r->second, m.fraction});
     }
     LD_CHECK_INPUT(!pts.empty(), "{}: no measured row matches a case of the study", study.measured);
     const auto metrics = analysis::compare(pts);
     summary["metrics"] = metrics_json(metrics);
-    nlohmann::json mp;
-    for (const auto& p : metrics.points) mp.push_back({{"case", p.case_id}, {"region", p.region}, {"predicted", p.predicted}, {"measured", p.measured}});
-    page["metrics"] = {{"pearson", std::isfinite(metrics.pearson) ? nlohmann::json(metrics.pearson) : nlohmann::json(nullptr)}, {"points", mp}};
+    nlohmann::json mp = nlohmann::json::array();
+    for (const auto& p : metrics.points)
+      mp.push_back({{"case", p.case_id}, {"region", p.region}, {"predicted", p.predicted}, {"measured", p.measured}});
+    page["metrics"] = {{"pearson", num_json(metrics.pearson)}, {"points", mp}};
     write_file_atomic(out / "metrics.csv", metrics_csv(metrics));
   }
-  write_file_atomic(out / "study_summary.csv", summary_csv(rows));
+  write_file_atomic(out / "study_summary.csv", summary_csv(study, outcomes));
   write_file_atomic(out / "study_summary.json", summary.dump(2) + "\n");
-  write_file_atomic(out / "study_report.html", study_html("lungdose study: " + study.name, page, kStudyJs));
-  spdlog::info("study {}: {} cases in {:.1f} s, summary in {}", study.name, rows.size(), sw.seconds(), out.string());
+  write_page((out / "study_report.html").string(), Page::Study, page);
+  spdlog::info("study {}: {} cases in {:.1f} s, summary in {}", study.name, done.size(), seconds, out.string());
   if (!failed.empty()) spdlog::warn("study {}: {} case(s) failed: see study_summary.json", study.name, failed.size());
   return summary;
+}
+
+}  // namespace
+
+nlohmann::json run_study(const Study& study, const StudyRunInfo& info) {
+  Stopwatch sw;
+  const auto outcomes = run_cases(study, info);
+  if (!mpi::is_root()) return {};
+  return write_study_outputs(study, outcomes, info.out_dir, sw.seconds());
 }
 
 SweepParameter parse_sweep_parameter(const std::string& text) {
@@ -461,31 +436,6 @@ const double kHindsTB[] = {0.2506, 0.1655, 0.0678, 0.0266, 0.0085, 0.0071, 0.027
 const double kHindsAL[] = {0.4240, 0.4805, 0.3075, 0.1420, 0.0623, 0.0819, 0.1217, 0.1194, 0.0955,
                            0.0931, 0.0740, 0.0575, 0.0485, 0.0452, 0.0359, 0.0289, 0.0193};
 
-const char* kSweepJs = R"JS(
-const c = document.getElementById('content');
-function el(tag, html) { const e = document.createElement(tag); if (html) e.innerHTML = html; c.appendChild(e); return e; }
-function plot(title, traces, layout) {
-  el('h2', title); const d = el('div'); d.className = 'plot';
-  Plotly.newPlot(d, traces, Object.assign({margin: {t: 20}}, layout || {}), {responsive: true});
-}
-const P = DATA.params, pts = DATA.points;
-const groups = {};
-for (const p of pts) { const g = P.length > 1 ? P[1].key + ' = ' + p.values[1] : ''; (groups[g] = groups[g] || []).push(p); }
-const logx = P[0].key === 'aerosol.mmad_um' ? 'log' : 'linear';
-for (const [k, label] of [['airways', 'Tracheobronchial (conducting airways)'], ['alveolar', 'Alveolar'],
-                          ['mouth_throat', 'Mouth-throat'], ['deposited', 'Total deposited'], ['exhaled', 'Exhaled']]) {
-  const traces = Object.entries(groups).map(([g, ps]) => ({type: 'scatter', mode: 'lines+markers', name: 'lungdose ' + g,
-      x: ps.map(p => p.values[0]), y: ps.map(p => p[k])}));
-  if (DATA.hinds && (k === 'airways' || k === 'alveolar'))
-    traces.push({type: 'scatter', mode: 'lines', line: {dash: 'dash'}, name: 'ICRP 66 fit (Hinds 1999, nose breathing)',
-                 x: DATA.hinds.d_um, y: k === 'airways' ? DATA.hinds.tb : DATA.hinds.al});
-  plot(label + ' deposition (fraction of inhaled) vs ' + P[0].key, traces,
-       {xaxis: {title: P[0].key, type: logx}, yaxis: {title: 'fraction of inhaled mass'}});
-}
-el('p', 'The ICRP 66 curves are averages for nose breathing; lungdose simulates mouth breathing with a mouthpiece, ' +
-   'so the mouth-throat filter removes fewer large particles than the nose and more of them reach the tracheobronchial ' +
-   'and alveolar regions. Compare the trends with size, not the levels.');
-)JS";
 }  // namespace
 
 nlohmann::json run_sweep(const std::string& case_path, const std::vector<SweepParameter>& params, const StudyRunInfo& info) {
@@ -518,26 +468,32 @@ nlohmann::json run_sweep(const std::string& case_path, const std::vector<SweepPa
     for (const auto& p : problems) msg += "\n  " + p;
     throw InputError(msg);
   }
-  const auto summary = run_study(study, info);
-  if (!mpi::is_root()) return summary;
+  Stopwatch sw;
+  const auto outcomes = run_cases(study, info);
+  if (!mpi::is_root()) return {};
   const fs::path out(info.out_dir);
+  const auto summary = write_study_outputs(study, outcomes, out, sw.seconds());
   std::string csv;
   for (const auto& p : params) csv += p.key + ",";
   csv += "mouth_throat,airways,alveolar,lungs,deposited,exhaled,airborne,cadf\n";
   nlohmann::json page;
+  page["title"] = "lungdose sweep";
   for (const auto& p : params) page["params"].push_back({{"key", p.key}, {"values", p.values}});
+  page["points"] = nlohmann::json::array();
   for (std::size_t i = 0; i < grid.size(); ++i) {
-    std::ifstream in(out / study.cases[i].id / "summary.json");
-    if (!in.good()) continue;  // a failed point is listed in study_summary.json
-    const auto j = nlohmann::json::parse(in);
+    if (!outcomes[i].ok) continue;  // a failed point is listed in study_summary.json
+    const auto& f = outcomes[i].figures;
     nlohmann::json pt = {{"id", study.cases[i].id}, {"values", grid[i]}};
     for (double v : grid[i]) csv += fmt::format("{:.6g},", v);
-    for (const char* k : {"mouth_throat", "airways", "alveolar", "lungs", "deposited", "exhaled", "airborne"}) {
-      const double v = num(j, {"mass_balance", k});
-      pt[k] = v;
+    const std::pair<const char*, double> fractions[] = {{"mouth_throat", f.mouth_throat}, {"airways", f.airways},
+                                                        {"alveolar", f.alveolar},         {"lungs", f.lungs},
+                                                        {"deposited", f.deposited},       {"exhaled", f.exhaled},
+                                                        {"airborne", f.airborne}};
+    for (const auto& [k, v] : fractions) {
+      pt[k] = num_json(v);
       csv += csv_num(v) + ",";
     }
-    csv += csv_num(num(j, {"deposition", "cadf"})) + "\n";
+    csv += csv_num(f.cadf) + "\n";
     page["points"].push_back(pt);
   }
   if (params[0].key == "aerosol.mmad_um") {
@@ -546,7 +502,7 @@ nlohmann::json run_sweep(const std::string& case_path, const std::vector<SweepPa
                      {"al", std::vector<double>(std::begin(kHindsAL), std::end(kHindsAL))}};
   }
   write_file_atomic(out / "sweep.csv", csv);
-  write_file_atomic(out / "sweep_report.html", study_html("lungdose sweep", page, kSweepJs));
+  write_page((out / "sweep_report.html").string(), Page::Sweep, page);
   nlohmann::json result = summary;
   result["points"] = page["points"];
   return result;

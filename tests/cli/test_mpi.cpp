@@ -76,5 +76,13 @@ TEST(Mpi, StudyCasesOnTwoRanksEqualOneRank) {
   for (const char* c : {"small", "large"}) EXPECT_EQ(summary(d / "one" / c)["outcome_hash"], summary(d / "two" / c)["outcome_hash"]) << c;
   EXPECT_TRUE(fs::exists(d / "two" / "study_summary.csv"));
   EXPECT_TRUE(fs::exists(d / "two" / "study_report.html"));
+  // Rank 1's case reaches the study table through the gather of its in-memory results.
+  auto table = [&](const char* run) {
+    std::ifstream in(d / run / "study_summary.json");
+    return nlohmann::json::parse(in)["cases"];
+  };
+  const auto one = table("one"), two = table("two");
+  EXPECT_EQ(one.size(), 2u);
+  EXPECT_EQ(one, two);
   fs::remove_all(d);
 }

@@ -94,3 +94,20 @@ TEST(Study, FailingCaseDoesNotStopTheOthersAndIsReported) {
   EXPECT_EQ(j["cases"].size(), 1u);
   EXPECT_TRUE(fs::exists(d / "o" / "good" / "summary.json"));
 }
+
+TEST(Study, StaleErrorFileOfAnEarlierRunIsRemovedAndTheCaseCounts) {
+  const auto d = dir("stale");
+  std::ofstream(d / "s.toml") << "[study]\nname = \"stale\"\nset = [\"particles.count=2000\", \"subject.synthetic.voxel_size_mm=4\"]\n"
+                                 "[subjects.a]\nset = []\n";
+  fs::create_directories(d / "o" / "a");
+  std::ofstream(d / "o" / "a" / "error.txt") << "an earlier run failed here\n";
+  std::string out;
+  EXPECT_EQ(run("study --quiet " + (d / "s.toml").string() + " --out " + (d / "o").string(), out), 0) << out;
+  EXPECT_FALSE(fs::exists(d / "o" / "a" / "error.txt"));
+  std::ifstream in(d / "o" / "study_summary.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j["failed_cases"].empty()) << j["failed_cases"].dump();
+  ASSERT_EQ(j["cases"].size(), 1u);
+  EXPECT_EQ(j["cases"][0]["id"], "a");
+  EXPECT_GT(j["cases"][0]["alveolar"].get<double>(), 0);
+}

@@ -11,7 +11,10 @@
 
 #include "analysis/tallies.hpp"
 #include "core/error.hpp"
+#include "core/atomic_file.hpp"
 #include "io/report.hpp"
+#include "io/study.hpp"
+#include "io/validation.hpp"
 #include "synthetic_run.hpp"
 
 using namespace lungdose;
@@ -185,4 +188,159 @@ TEST(Report, RendersInHeadlessChromium) {
   EXPECT_EQ(result.value("status", nlohmann::json::object()).value("three", std::string()), "ok") << text;
   EXPECT_TRUE(fs::exists(shot) && fs::file_size(shot) > 10000) << "no screenshot at " << shot;
   std::cout << "report: " << html.string() << "\nscreenshot: " << shot.string() << "\n";
+}
+
+namespace {
+
+/// What the browser check said about a set of pages.
+struct BrowserCheck {
+  std::string skip;                  ///< why it could not run ("" when it ran)
+  int rc = -1;                       ///< exit status of the check script
+  std::vector<nlohmann::json> pages; ///< one result per page, in order
+  std::string text;                  ///< everything it printed
+};
+
+BrowserCheck browser_check(const std::vector<std::pair<fs::path, fs::path>>& pages, const fs::path& out) {
+  BrowserCheck b;
+  const fs::path chromium = "/usr/bin/chromium";
+  if (!fs::exists(chromium)) b.skip = "no /usr/bin/chromium (apt-get install chromium)";
+  else if (!have_node_modules() || !fs::exists(kSource / "node_modules/playwright-core"))
+    b.skip = "node_modules (plotly.js-dist-min, three, playwright-core) missing: run `npm ci` in " + kSource.string();
+  else if (std::system("node --version > /dev/null 2>&1") != 0) b.skip = "node is not installed";
+  if (!b.skip.empty()) return b;
+  const auto log = out / "browser_check.json", err = out / "browser_check.stderr";
+  std::string cmd = "node '" + (kSource / "tests/io/report_browser_check.mjs").string() + "' --chromium '" + chromium.string() + "'";
+  for (const auto& [html, shot] : pages) cmd += " '" + html.string() + "' '" + shot.string() + "'";
+  cmd += " > '" + log.string() + "' 2> '" + err.string() + "'";
+  b.rc = std::system(cmd.c_str());
+  b.text = read(log) + read(err);
+  std::istringstream lines(read(log));
+  for (std::string line; std::getline(lines, line);) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    if (!j.is_object()) continue;
+    if (j.contains("launch_error")) {
+      b.skip = "Chromium could not start: " + j["launch_error"].dump();
+      return b;
+    }
+    b.pages.push_back(j);
+  }
+  return b;
+}
+
+/// Test script for a page: exercises the shared helpers of report/common.js and reports every
+/// mismatch as a page error (status.errors), which fails the browser check.
+const char* kHelperTestJs = R"JS(
+const expect = (name, got, want) => {
+  if (got !== want) status.errors.push(`${name}: got ${JSON.stringify(got)}, want ${JSON.stringify(want)}`);
+};
+expect('pct', pct(0.1234), '12.3 %');
+expect('pct digits', pct(0.1234, 2), '12.34 %');
+expect('pct of NaN', pct(NaN), '–');
+expect('fix', fix(1.23456, 3), '1.235');
+expect('sci small', sci(0.001234), '1.234e-3');
+expect('sci plain', sci(12.5), '12.5');
+expect('isNum', isNum(Infinity), false);
+expect('escapeHtml', escapeHtml('<a href="x">&</a>'), '&lt;a href=&quot;x&quot;&gt;&amp;&lt;/a&gt;');
+expect('page data', data.answer, 42);
+setTitle('helper test');
+expect('subtitle', el('subtitle').textContent, 'helper test');
+const card = section('sec-test', 'Helpers <b>', 'intro');
+expect('section id', card.id, 'sec-test');
+expect('section title is text', card.querySelector('h2').textContent, 'Helpers <b>');
+expect('nav link', el('nav').querySelectorAll('a[href="#sec-test"]').length, 1);
+const t = add(card, 'scroll', 'tbl');
+expect('add', el('tbl') === t && t.className === 'scroll', true);
+table(t, ['name', 'value'], [['a<', '1'], ['b', { html: '<i>x</i>' }]]);
+expect('table rows', t.querySelectorAll('tbody tr').length, 2);
+expect('table escapes text', t.querySelector('td').textContent, 'a<');
+expect('table html cell', t.querySelectorAll('i').length, 1);
+expect('table numeric columns', t.querySelectorAll('td.num').length, 2);
+unavailable(add(card, '', 'none'), 'Nothing');
+expect('unavailable', el('none').textContent, 'Nothing not available in this run.');
+await plot(add(card, 'plot'), [{ type: 'scatter', x: [1, 2], y: [3, 4] }], {});
+expect('plot counted', status.plots, 1);
+let order = '';
+await runSections([async function a() { order += 'a'; }, function b() { order += 'b'; }]);
+expect('runSections order', order, 'ab');
+finish();
+)JS";
+
+}  // namespace
+
+TEST(Report, StudySweepValidationAndHelperPagesRenderInHeadlessChromium) {
+  if (!have_node_modules()) GTEST_SKIP() << "node_modules missing: run `npm ci` in " << kSource;
+  const fs::path out = fs::absolute("test_output/pages");
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const auto assets = io::load_report_assets(kSource);
+
+  // A real two-point size sweep writes the study page and the sweep page.
+  io::StudyRunInfo si;
+  si.out_dir = (out / "sweep").string();
+  si.quiet = true;
+  si.overrides = {"particles.count=1000", "subject.synthetic.voxel_size_mm=4", "aerosol.gsd=1"};
+  io::run_sweep("", {io::parse_sweep_parameter("aerosol.mmad_um=1,5")}, si);
+
+  // The validation page of a hand-made result: two flows x two sizes, one point that did not run, and a
+  // dataset of which nothing ran.
+  io::ValidationSummary vs;
+  io::ValidationDatasetResult r;
+  r.dataset.name = "demo";
+  r.dataset.file = "demo.csv";
+  r.dataset.source = "Someone et al. 2000 <J Test>";
+  r.dataset.quantity = "total_deposition";
+  r.dataset.rms_tolerance = 0.04;
+  r.dataset.max_tolerance = 0.08;
+  r.dataset.keys = {"breathing.inhalation_flow_L_per_min", "aerosol.diameter_um"};
+  int row = 0;
+  for (const char* q : {"15", "30"})
+    for (const char* d : {"0.5", "2"}) r.dataset.points.push_back({row + 10, row + 1, {q, d}, {}, 0.2 + 0.1 * row}), ++row;
+  r.results.resize(4);
+  for (int i = 0; i < 3; ++i) r.results[std::size_t(i)] = {true, 0.25 + 0.1 * i, 0.01, 10000, 2, 4, ""};
+  r.results[3].error = "flow: something <failed>";
+  r.selected = {0, 1, 2, 3};
+  io::score_dataset(r);
+  vs.datasets.push_back(r);
+  auto nothing = r;
+  nothing.dataset.name = "nothing ran";
+  for (auto& x : nothing.results) x = {false, NAN, NAN, 0, 0, 0, "no subject"};
+  io::score_dataset(nothing);
+  vs.datasets.push_back(nothing);
+  io::ValidationOptions vo;
+  vo.quick = true;
+  vo.standard_error = 0.04;
+  const auto validation = out / "validation_report.html";
+  write_file_atomic(validation.string(), io::render_page(assets.validation_js, io::validation_page_data(vs, vo), assets));
+  const auto helpers = out / "helpers.html";
+  write_file_atomic(helpers.string(), io::render_page(kHelperTestJs, {{"title", "helpers"}, {"answer", 42}}, assets));
+
+  const auto study = fs::path(si.out_dir) / "study_report.html", sweep = fs::path(si.out_dir) / "sweep_report.html";
+  ASSERT_TRUE(fs::exists(study) && fs::exists(sweep));
+  const auto b = browser_check({{study, out / "study.png"}, {sweep, out / "sweep.png"}, {validation, out / "validation.png"},
+                                {helpers, out / "helpers.png"}},
+                               out);
+  if (!b.skip.empty()) GTEST_SKIP() << b.skip;
+  EXPECT_EQ(b.rc, 0) << b.text;
+  ASSERT_EQ(b.pages.size(), 4u) << b.text;
+  const auto none = nlohmann::json::array();
+  const int plots[] = {3, 5, 3, 1};  // study: lobes, C/P, mass balance; sweep: 5 regions; validation: 3 for "demo"
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto& p = b.pages[i];
+    const auto page = p.value("page", std::string());
+    EXPECT_TRUE(p.value("ok", false)) << page << "\n" << p.dump(2);
+    EXPECT_TRUE(p.value("console_errors", none).empty()) << page << p.value("console_errors", none).dump(2);
+    EXPECT_TRUE(p.value("page_errors", none).empty()) << page << p.value("page_errors", none).dump(2);
+    EXPECT_TRUE(p.value("status", nlohmann::json::object()).value("errors", none).empty()) << page << p.dump(2);
+    EXPECT_EQ(p.value("plotly_plots", 0), plots[i]) << page;
+    EXPECT_EQ(p.value("status", nlohmann::json::object()).value("three", std::string()), "none") << page;
+  }
+  // Every page carries the shared helpers once, inlined before its own script.
+  for (const auto& f : {study, sweep, validation}) {
+    const auto html = read(f);
+    const auto marker = std::string("// Shared helpers of every lungdose page");
+    EXPECT_EQ(html.find(marker), html.rfind(marker)) << f;
+    EXPECT_NE(html.find(marker), std::string::npos) << f;
+  }
+  EXPECT_EQ(b.pages[2].value("sections", none).size(), 3u) << b.pages[2].dump(2);  // summary + two datasets
+  std::cout << "pages and screenshots in " << out.string() << "\n";
 }

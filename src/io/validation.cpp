@@ -1,0 +1,663 @@
+// `lungdose validate`: datasets, runs and outputs (see validation.hpp).
+#include "io/validation.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "aerosol/aerosol.hpp"
+#include "analysis/breaths.hpp"
+#include "config/load.hpp"
+#include "config/schema.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/timer.hpp"
+#include "core/units.hpp"
+#include "flow/breathing.hpp"
+#include "flow/solve_flow.hpp"
+#include "geometry/build_subject.hpp"
+#include "io/csv.hpp"
+#include "io/pipeline.hpp"
+#include "io/report.hpp"
+#include "particles/track.hpp"
+#include "tree/build_tree.hpp"
+
+namespace lungdose::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// Smallest first batch per breath (below it the standard error estimate itself is poor).
+constexpr std::size_t kMinParticlesPerBreath = 100;
+/// Batches of one point at most (the first one and the top-ups).
+constexpr int kMaxBatches = 4;
+
+bool parse_number(const std::string& text, double& v) {
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  return ec == std::errc() && ptr == text.data() + text.size() && std::isfinite(v);
+}
+
+/// The problems of a case InputError, one per line, without the "invalid case" heading and with
+/// "--set: " (the form the dataset's values enter in) dropped.
+std::vector<std::string> case_problems(const InputError& e) {
+  std::vector<std::string> out;
+  std::istringstream in(e.what());
+  for (std::string line; std::getline(in, line);) {
+    auto t = trim_field(line);
+    if (t.empty() || t.rfind("invalid case", 0) == 0) continue;
+    if (t.rfind("--set: ", 0) == 0) t = t.substr(7);
+    out.push_back(t);
+  }
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+bool has_key(const std::vector<std::string>& keys, const std::string& k) {
+  return std::find(keys.begin(), keys.end(), k) != keys.end();
+}
+
+/// Overrides that complete a point the way the datasets mean it (validation.hpp): exhalation at the
+/// inhalation flow, and breaths without a pause, unless the dataset gives them.
+std::vector<std::string> default_overrides(const config::CaseConfig& cfg, const std::vector<std::string>& keys) {
+  std::vector<std::string> extra;
+  auto b = cfg.flow.breathing;
+  const bool gives_inhalation = has_key(keys, "breathing.inhalation_flow_L_per_min");
+  const bool gives_exhalation = has_key(keys, "breathing.exhalation_flow_mL_per_s") || has_key(keys, "breathing.exhalation_flow_L_per_min");
+  if (gives_inhalation && !gives_exhalation) {
+    extra.push_back(fmt::format("breathing.exhalation_flow_L_per_min={:.17g}", b.inhalation_flow / units::kLitrePerMinute));
+    b.exhalation_flow = b.inhalation_flow;
+  }
+  if (b.pattern == flow::BreathingPatternKind::ConstantFlow && !has_key(keys, "breathing.breaths_per_min")) {
+    b.number_of_breaths = 1;
+    const double breath = flow::BreathingPattern(b).duration();
+    if (breath > 0) extra.push_back(fmt::format("breathing.breaths_per_min={:.17g}", 60.0 / breath));
+  }
+  return extra;
+}
+
+}  // namespace
+
+ValidationDataset parse_validation_dataset(const std::string& text, const std::string& file, const std::string& case_file,
+                                           const std::vector<std::string>& overrides) {
+  ValidationDataset d;
+  d.file = file;
+  d.name = fs::path(file).stem().string();
+  std::vector<std::string> problems, sources;
+  std::vector<std::string> header;
+  int measured_col = -1, header_line = 0;
+  bool have_tolerance = false;
+  std::vector<int> condition_cols;
+
+  std::istringstream in(text);
+  int line_no = 0, row = 0;
+  for (std::string raw; std::getline(in, raw);) {
+    ++line_no;
+    const auto t = trim_field(raw);
+    if (t.empty()) continue;
+    if (t[0] == '#') {
+      const auto body = trim_field(std::string_view(t).substr(1));
+      if (body.rfind("source:", 0) == 0) {
+        sources.push_back(trim_field(std::string_view(body).substr(7)));
+      } else if (body.rfind("tolerance:", 0) == 0) {
+        have_tolerance = true;
+        std::string spec = body.substr(10);
+        std::replace(spec.begin(), spec.end(), ';', ',');
+        for (const auto& term : split_csv_line(spec)) {
+          const auto le = term.find("<=");
+          const std::string what = le == std::string::npos ? term : trim_field(std::string_view(term).substr(0, le));
+          double v = 0;
+          if (le == std::string::npos || (what != "rms" && what != "max") ||
+              !parse_number(trim_field(std::string_view(term).substr(le + 2)), v) || v < 0) {
+            problems.push_back(fmt::format("{}:{}: tolerance term \"{}\": expected `rms <= X` or `max <= X` with X >= 0 "
+                                           "(in the unit of the measured quantity)",
+                                           file, line_no, term));
+            continue;
+          }
+          (what == "rms" ? d.rms_tolerance : d.max_tolerance) = v;
+        }
+      } else if (!body.empty()) {
+        d.notes.push_back(body);
+      }
+      continue;
+    }
+    const auto fields = split_csv_line(raw);
+    if (header.empty()) {
+      header = fields;
+      header_line = line_no;
+      std::set<std::string> seen;
+      for (int c = 0; c < int(header.size()); ++c) {
+        const auto& name = header[std::size_t(c)];
+        if (name.empty()) {
+          problems.push_back(fmt::format("{}:{}: column {} has no name", file, line_no, c + 1));
+          continue;
+        }
+        if (!seen.insert(name).second) {
+          problems.push_back(fmt::format("{}:{}: column {} `{}` appears twice", file, line_no, c + 1, name));
+          continue;
+        }
+        if (std::find(kValidationQuantities.begin(), kValidationQuantities.end(), name) != kValidationQuantities.end()) {
+          if (measured_col >= 0)
+            problems.push_back(fmt::format("{}:{}: column {} `{}`: a dataset holds one measured quantity (already `{}`)",
+                                           file, line_no, c + 1, name, header[std::size_t(measured_col)]));
+          else
+            measured_col = c;
+          continue;
+        }
+        if (!config::case_schema().find(name)) {
+          const auto s = config::suggest_key(name);
+          problems.push_back(fmt::format("{}:{}: column {} `{}`: unknown condition key (neither a case key of docs/config.md "
+                                         "nor a measured quantity: {}){}",
+                                         file, line_no, c + 1, name, joined(kValidationQuantities, ", "),
+                                         s.empty() ? "" : fmt::format("; did you mean `{}`?", s)));
+          continue;
+        }
+        condition_cols.push_back(c);
+        d.keys.push_back(name);
+      }
+      if (measured_col < 0)
+        problems.push_back(fmt::format("{}:{}: missing column: no measured quantity column (one of: {})", file, line_no,
+                                       joined(kValidationQuantities, ", ")));
+      else
+        d.quantity = header[std::size_t(measured_col)];
+      continue;
+    }
+    ++row;
+    if (fields.size() != header.size()) {
+      const std::string missing =
+          fields.size() < header.size()
+              ? fmt::format(": missing column {} `{}`", fields.size() + 1, header[fields.size()])
+              : std::string(": more values than columns");
+      problems.push_back(fmt::format("{}:{}: row {} has {} values, the header (line {}) has {} columns{}", file, line_no, row,
+                                     fields.size(), header_line, header.size(), missing));
+      continue;
+    }
+    if (measured_col < 0) continue;  // reported with the header
+    ValidationPoint p;
+    p.line = line_no;
+    p.row = row;
+    bool ok = true;
+    const auto& mtext = fields[std::size_t(measured_col)];
+    if (!parse_number(mtext, p.measured) || p.measured < 0 || p.measured > 1) {
+      problems.push_back(fmt::format("{}:{}: row {}, column {} `{}` = \"{}\": {} (a fraction, valid range [0, 1])", file,
+                                     line_no, row, measured_col + 1, d.quantity, mtext,
+                                     parse_number(mtext, p.measured) ? "outside the valid range" : "not a number"));
+      ok = false;
+    }
+    std::vector<std::string> conditions;
+    for (std::size_t k = 0; k < condition_cols.size(); ++k) {
+      const auto c = std::size_t(condition_cols[k]);
+      const auto& v = fields[c];
+      if (v.empty()) {
+        problems.push_back(fmt::format("{}:{}: row {}, column {} `{}`: empty value", file, line_no, row, c + 1, header[c]));
+        ok = false;
+      }
+      p.values.push_back(v);
+      conditions.push_back(header[c] + "=" + v);
+    }
+    if (!ok) continue;
+    // The point as a case: the validation case, --set, its conditions (and the dataset defaults).
+    auto ov = overrides;
+    ov.insert(ov.end(), conditions.begin(), conditions.end());
+    try {
+      // The defaults follow from one breath of the point (so that a rate that does not fit yet is no error).
+      auto one_breath = ov;
+      one_breath.push_back("breathing.number_of_breaths=1");
+      const auto extra = default_overrides(config::load_case(case_file, one_breath), d.keys);
+      ov.insert(ov.end(), extra.begin(), extra.end());
+      config::load_case(case_file, ov);
+      p.overrides = ov;
+      d.points.push_back(std::move(p));
+    } catch (const InputError& e) {
+      // Name the column whose value alone is invalid (checked on the default case, whose keys fit
+      // together); else the row (values that do not fit together or with the validation case).
+      bool named = false;
+      for (std::size_t k = 0; k < condition_cols.size(); ++k) {
+        try {
+          config::load_case("", {conditions[k]});
+        } catch (const InputError& ek) {
+          const auto c = std::size_t(condition_cols[k]);
+          auto reasons = case_problems(ek);
+          for (auto& r : reasons)  // "key = value: reason" -> "reason" (the key and value lead the line already)
+            if (r.rfind(header[c] + " = ", 0) == 0 && r.find(": ") != std::string::npos) r = r.substr(r.find(": ") + 2);
+          problems.push_back(fmt::format("{}:{}: row {}, column {} `{}` = {}: {}", file, line_no, row, c + 1, header[c],
+                                         fields[c], joined(reasons, "; ")));
+          named = true;
+        }
+      }
+      if (!named)
+        problems.push_back(fmt::format("{}:{}: row {}: {}", file, line_no, row, joined(case_problems(e), "; ")));
+    }
+  }
+  if (header.empty()) problems.push_back(fmt::format("{}: no header line (condition keys and a measured column)", file));
+  else if (row == 0) problems.push_back(fmt::format("{}: no data rows after the header (line {})", file, header_line));
+  if (sources.empty())
+    problems.push_back(fmt::format("{}: no `# source:` line (every dataset names the publication its numbers come from)", file));
+  if (!have_tolerance)
+    problems.push_back(fmt::format("{}: no `# tolerance:` line (e.g. `# tolerance: rms <= 0.04, max <= 0.08`)", file));
+  if (!problems.empty()) {
+    std::string msg = fmt::format("invalid validation dataset ({} problem{}):", problems.size(), problems.size() == 1 ? "" : "s");
+    for (const auto& p : problems) msg += "\n  " + p;
+    throw InputError(msg);
+  }
+  d.source = joined(sources, " ");
+  return d;
+}
+
+ValidationDataset read_validation_dataset(const std::string& path, const std::string& case_file,
+                                          const std::vector<std::string>& overrides) {
+  LD_CHECK_INPUT(!fs::is_directory(path), "{}: is a directory, not a validation dataset (CSV)", path);
+  std::ifstream in(path, std::ios::binary);
+  LD_CHECK_INPUT(in.good(), "{}: cannot open validation dataset (does it exist?)", path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_validation_dataset(ss.str(), path, case_file, overrides);
+}
+
+std::string validation_data_dir() {
+  std::string dir;
+  if (const char* env = std::getenv("LUNGDOSE_VALIDATION_DATA"); env && *env) dir = env;
+#ifdef LUNGDOSE_VALIDATION_DIR
+  else dir = LUNGDOSE_VALIDATION_DIR;
+#endif
+  LD_CHECK_INPUT(!dir.empty() && fs::is_directory(dir),
+                 "validation datasets: folder \"{}\" not found; set LUNGDOSE_VALIDATION_DATA to the folder holding the "
+                 "dataset CSV files and validation_case.toml (data/validation/ of the lungdose source)",
+                 dir);
+  return dir;
+}
+
+std::vector<std::string> validation_dataset_files(const std::string& dir, const std::vector<std::string>& names) {
+  std::vector<std::string> known;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() == ".csv") known.push_back(e.path().string());
+  std::sort(known.begin(), known.end());
+  if (names.empty()) {
+    LD_CHECK_INPUT(!known.empty(), "{}: no validation dataset (*.csv) in this folder", dir);
+    return known;
+  }
+  std::vector<std::string> out;
+  for (const auto& n : names) {
+    const fs::path in_dir = fs::path(dir) / (n + ".csv");
+    if (fs::exists(in_dir)) out.push_back(in_dir.string());
+    else if (fs::exists(n)) out.push_back(n);
+    else {
+      std::vector<std::string> stems;
+      for (const auto& k : known) stems.push_back(fs::path(k).stem().string());
+      throw InputError(fmt::format("--dataset {}: no dataset of that name in {} and no such file (known: {})", n, dir,
+                                   stems.empty() ? std::string("none") : joined(stems, ", ")));
+    }
+  }
+  return out;
+}
+
+bool ValidationDatasetResult::within() const {
+  return error.empty() && points_run == selected.size() && points_run > 0 && rms <= dataset.rms_tolerance &&
+         max_abs_error <= dataset.max_tolerance;
+}
+
+std::string ValidationDatasetResult::status() const {
+  if (!error.empty() || points_run < selected.size() || points_run == 0) return "not run";
+  return within() ? "pass" : "fail";
+}
+
+bool ValidationSummary::all_within() const {
+  return !datasets.empty() && std::all_of(datasets.begin(), datasets.end(), [](const auto& d) { return d.within(); });
+}
+
+namespace {
+
+/// One point to run, with its case and what it shares with others.
+struct Work {
+  std::size_t dataset = 0, point = 0;
+  config::CaseConfig cfg;
+  std::string subject_key, tree_key, flow_key;
+  double duration = 0;  ///< of the breathing manoeuvre [s]
+};
+
+std::string stage_keys(const config::CaseConfig& c, std::string& subject, std::string& tree) {
+  subject = c.as_written["subject"].dump();
+  tree = subject + c.as_written["tree"].dump() + c.as_written["run"]["seed"].dump();
+  return tree + c.as_written["breathing"].dump() + c.as_written["flow"].dump();
+}
+
+/// Predicts one point on the shared stages; batches of particles until the standard error is reached.
+ValidationPointResult predict(const config::CaseConfig& cfg, const geometry::Subject& subject, const tree::AirwayTree& airways,
+                              const flow::FlowSolution& flow, const std::vector<aerosol::BreathForFilter>& breaths,
+                              const std::vector<analysis::BreathWindow>& windows, const ValidationOptions& opt) {
+  ValidationPointResult r;
+  const std::uint64_t seed = particle_seed(cfg);
+  const double target = opt.standard_error;
+  const std::size_t nb = std::max<std::size_t>(1, windows.size());
+  // Binomial variance is at most 1/4 per particle: a first batch that reaches the target when every breath pools.
+  std::size_t per_breath = std::max(kMinParticlesPerBreath, std::size_t(std::ceil(0.25 / (target * target * double(nb)))));
+  analysis::BreathTally total;
+  analysis::BreathDeposition dep;
+  std::uint64_t next_id = 0;
+  for (int batch = 0; batch < kMaxBatches; ++batch) {
+    const auto inhaled = aerosol::make_particles(cfg.aerosol, cfg.particles.seeding_rate, breaths, seed, per_breath, next_id);
+    next_id += inhaled.size();
+    const auto outcomes = particles::track_particles(airways, flow, inhaled, cfg.particles, subject.gravity, seed);
+    auto t = analysis::tally_breaths(outcomes, windows);
+    if (batch == 0) total = std::move(t);
+    else total += t;
+    dep = analysis::breath_deposition(total, windows, cfg.analysis.steady_state_breaths);
+    if (!(dep.standard_error > target) || next_id >= opt.max_particles_per_point) break;
+    // The variance falls as 1 / particles: the further particles that bring it to the target (10 % margin).
+    const double ratio = dep.standard_error / target;
+    const double more = double(next_id) * (ratio * ratio - 1.0) * 1.1;
+    const std::uint64_t room = opt.max_particles_per_point - next_id;
+    per_breath = std::max<std::size_t>(1, std::size_t(std::ceil(std::min(more, double(room)) / double(nb))));
+  }
+  r.particles = next_id;
+  if (!std::isfinite(dep.deposition_fraction)) {
+    r.error = "no steady-state deposition fraction (no particle inhaled in the last breath)";
+    return r;
+  }
+  if (dep.standard_error > target)
+    spdlog::warn("validate: standard error {:.3f} above the target {:.3f} after {} particles (the cap)", dep.standard_error,
+                 target, next_id);
+  r.run = true;
+  r.predicted = dep.deposition_fraction;
+  r.standard_error = dep.standard_error;
+  r.first_breath = dep.first_steady + 1;
+  r.last_breath = dep.last_steady + 1;
+  return r;
+}
+
+std::string conditions_text(const ValidationDataset& d, const ValidationPoint& p) {
+  std::string s;
+  for (std::size_t k = 0; k < d.keys.size(); ++k) {
+    if (k) s += "; ";
+    s.append(d.keys[k]).append("=").append(p.values[k]);
+  }
+  return s;
+}
+
+/// The conditions for the log: key names without their section.
+std::string short_conditions(const ValidationDataset& d, const ValidationPoint& p) {
+  std::string s;
+  for (std::size_t k = 0; k < d.keys.size(); ++k) {
+    if (k) s += ' ';
+    s.append(d.keys[k], d.keys[k].rfind('.') + 1).append("=").append(p.values[k]);
+  }
+  return s;
+}
+
+}  // namespace
+
+void score_dataset(ValidationDatasetResult& res) {
+  double sq = 0, mx = 0;
+  res.points_run = 0;
+  res.error.clear();
+  for (auto pi : res.selected) {
+    const auto& r = res.results[pi];
+    if (!r.run) {
+      if (res.error.empty()) res.error = fmt::format("row {}: {}", res.dataset.points[pi].row, r.error);
+      continue;
+    }
+    const double e = r.predicted - res.dataset.points[pi].measured;
+    sq += e * e;
+    mx = std::max(mx, std::fabs(e));
+    ++res.points_run;
+  }
+  res.rms = res.points_run ? std::sqrt(sq / double(res.points_run)) : kNaN;
+  res.max_abs_error = res.points_run ? mx : kNaN;
+}
+
+ValidationSummary run_validation(const std::vector<ValidationDataset>& datasets, const ValidationOptions& opt) {
+  Stopwatch sw;
+  ValidationSummary summary;
+  std::vector<Work> work;
+  for (std::size_t di = 0; di < datasets.size(); ++di) {
+    const auto& d = datasets[di];
+    ValidationDatasetResult res;
+    res.dataset = d;
+    res.results.assign(d.points.size(), {});
+    // Every point's case (they all read; see parse_validation_dataset).
+    std::vector<Work> mine;
+    for (std::size_t pi = 0; pi < d.points.size(); ++pi) {
+      Work w;
+      w.dataset = di;
+      w.point = pi;
+      try {
+        w.cfg = config::load_case(opt.case_file, d.points[pi].overrides);
+        w.flow_key = stage_keys(w.cfg, w.subject_key, w.tree_key);
+        w.duration = flow::BreathingPattern(w.cfg.flow.breathing).duration();
+        mine.push_back(std::move(w));
+      } catch (const std::exception& e) {
+        res.results[pi].error = e.what();
+      }
+    }
+    if (opt.quick && !mine.empty()) {
+      // The points of the shortest breathing manoeuvre, a few evenly spaced.
+      const auto shortest = std::min_element(mine.begin(), mine.end(), [](const Work& a, const Work& b) { return a.duration < b.duration; });
+      const std::string key = shortest->flow_key;
+      std::vector<Work> group;
+      for (auto& w : mine)
+        if (w.flow_key == key) group.push_back(std::move(w));
+      std::vector<Work> picked;
+      const std::size_t n = std::min<std::size_t>(std::size_t(kQuickPoints), group.size());
+      for (std::size_t i = 0; i < n; ++i)
+        picked.push_back(std::move(group[n == 1 ? 0 : i * (group.size() - 1) / (n - 1)]));
+      mine = std::move(picked);
+    }
+    for (const auto& w : mine) res.selected.push_back(w.point);
+    for (std::size_t pi = 0; pi < d.points.size(); ++pi)
+      if (!res.results[pi].error.empty()) res.selected.push_back(pi);  // failed to load: counts as not run
+    std::sort(res.selected.begin(), res.selected.end());
+    for (auto& w : mine) work.push_back(std::move(w));
+    summary.datasets.push_back(std::move(res));
+  }
+  // Shared stages once: run grouped by subject, tree and breathing pattern.
+  std::stable_sort(work.begin(), work.end(), [](const Work& a, const Work& b) {
+    return std::tie(a.tree_key, a.flow_key) < std::tie(b.tree_key, b.flow_key);
+  });
+  std::size_t patterns = 0;
+  for (std::size_t i = 0; i < work.size(); ++i)
+    if (i == 0 || work[i].flow_key != work[i - 1].flow_key) ++patterns;
+  std::optional<geometry::Subject> subject;
+  std::optional<tree::AirwayTree> airways;
+  std::optional<flow::FlowSolution> flow;
+  std::vector<aerosol::BreathForFilter> breaths;
+  std::vector<analysis::BreathWindow> windows;
+  std::string have_subject, have_tree, have_flow;
+  std::map<std::string, std::string> failed;  // stage key -> error
+  std::size_t pattern = 0;
+  for (std::size_t i = 0; i < work.size(); ++i) {
+    const auto& w = work[i];
+    auto& res = summary.datasets[w.dataset];
+    auto& out = res.results[w.point];
+    const auto& cfg = w.cfg;
+    const auto& point = res.dataset.points[w.point];
+    if (i == 0 || w.flow_key != work[i - 1].flow_key) ++pattern;
+    try {
+      for (const auto* key : {&w.subject_key, &w.tree_key, &w.flow_key})
+        if (const auto f = failed.find(*key); f != failed.end()) throw InputError(f->second);
+      std::string stage = w.subject_key;
+      try {
+        if (have_subject != w.subject_key) {
+          have_subject.clear(), have_tree.clear(), have_flow.clear();
+          subject.reset(), airways.reset(), flow.reset();
+          subject = geometry::build_subject(cfg.subject);
+          have_subject = w.subject_key;
+        }
+        stage = w.tree_key;
+        if (have_tree != w.tree_key) {
+          have_tree.clear(), have_flow.clear();
+          airways.reset(), flow.reset();
+          airways = tree::build_tree(*subject, cfg.tree, cfg.run.seed);
+          have_tree = w.tree_key;
+        }
+        stage = w.flow_key;
+        if (have_flow != w.flow_key) {
+          have_flow.clear();
+          flow.reset();
+          Stopwatch fw;
+          const auto flow_opts = flow::load_flow_files(cfg.flow, airways->cluster_count());
+          flow = flow::solve_flow(*airways, *subject, flow_opts);
+          breaths = inhalation_breaths(flow_opts);
+          windows = analysis::breath_windows(*flow);
+          have_flow = w.flow_key;
+          spdlog::info("validate: breathing pattern {} of {} ({:g} mL, {:.4g} s per breath, {} breaths): flow in {:.1f} s", pattern,
+                       patterns, cfg.flow.breathing.tidal_volume / units::kMillilitre,
+                       flow::BreathingPattern(cfg.flow.breathing).period(), windows.size(), fw.seconds());
+        }
+      } catch (const std::exception& e) {
+        failed[stage] = e.what();
+        throw;
+      }
+      out = predict(cfg, *subject, *airways, *flow, breaths, windows, opt);
+      if (out.run)
+        spdlog::info("validate: {} row {} ({}): predicted {:.3f} +- {:.3f}, measured {:.3f} ({} particles)", res.dataset.name,
+                     point.row, short_conditions(res.dataset, point), out.predicted, out.standard_error, point.measured,
+                     out.particles);
+    } catch (const std::exception& e) {
+      out = {};
+      out.error = e.what();
+      spdlog::error("validate: {} row {} ({}) did not run: {}", res.dataset.name, point.row, short_conditions(res.dataset, point),
+                    e.what());
+    }
+  }
+  for (auto& res : summary.datasets) score_dataset(res);
+  summary.elapsed = sw.seconds();
+  return summary;
+}
+
+std::string validation_csv(const ValidationSummary& s) {
+  std::string out = "dataset,row,line,conditions,quantity,measured,predicted,standard_error,error,particles,breaths,status\n";
+  auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string(); };
+  for (const auto& d : s.datasets)
+    for (auto pi : d.selected) {
+      const auto& p = d.dataset.points[pi];
+      const auto& r = d.results[pi];
+      out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(d.dataset.name), p.row, p.line,
+                         csv_field(conditions_text(d.dataset, p)), d.dataset.quantity, num(p.measured), num(r.predicted),
+                         num(r.standard_error), r.run ? num(r.predicted - p.measured) : std::string(), r.particles,
+                         r.run ? fmt::format("{}-{}", r.first_breath, r.last_breath) : std::string(),
+                         csv_field(r.run ? std::string("ok") : "not run: " + r.error));
+    }
+  return out;
+}
+
+namespace {
+nlohmann::json num_json(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json dataset_head(const ValidationDatasetResult& d) {
+  return {{"name", d.dataset.name},
+          {"file", d.dataset.file},
+          {"source", d.dataset.source},
+          {"quantity", d.dataset.quantity},
+          {"tolerance", {{"rms", num_json(d.dataset.rms_tolerance)}, {"max", num_json(d.dataset.max_tolerance)}}},
+          {"status", d.status()},
+          {"within", d.within()},
+          {"error", d.error},
+          {"rms", num_json(d.rms)},
+          {"max_abs_error", num_json(d.max_abs_error)},
+          {"points_run", d.points_run},
+          {"points_total", d.selected.size()},
+          {"points_in_file", d.dataset.points.size()}};
+}
+}  // namespace
+
+nlohmann::json validation_summary_json(const ValidationSummary& s, const ValidationOptions& o) {
+  nlohmann::json j;
+  j["units"] = "rms, max_abs_error and tolerances in the unit of the quantity (fractions [-]); error = predicted - measured";
+  j["lungdose_version"] = LUNGDOSE_VERSION;
+  j["case_file"] = o.case_file;
+  j["overrides"] = o.overrides;
+  j["quick"] = o.quick;
+  j["standard_error_target"] = o.standard_error;
+  j["threads"] = o.threads;
+  j["elapsed_s"] = s.elapsed;
+  j["all_within"] = s.all_within();
+  j["datasets"] = nlohmann::json::array();
+  for (const auto& d : s.datasets) j["datasets"].push_back(dataset_head(d));
+  return j;
+}
+
+nlohmann::json validation_page_data(const ValidationSummary& s, const ValidationOptions& o) {
+  nlohmann::json j;
+  j["title"] = "lungdose validation";
+  j["elapsed_s"] = s.elapsed;
+  j["quick"] = o.quick;
+  j["standard_error_target"] = o.standard_error;
+  j["case_file"] = o.case_file;
+  j["datasets"] = nlohmann::json::array();
+  for (const auto& d : s.datasets) {
+    auto dj = dataset_head(d);
+    dj["keys"] = d.dataset.keys;
+    // The x axis: the condition with the most distinct values (the particle size on a tie).
+    std::string x = d.dataset.keys.empty() ? std::string() : d.dataset.keys.front();
+    std::size_t best = 0;
+    for (std::size_t k = 0; k < d.dataset.keys.size(); ++k) {
+      std::set<std::string> distinct;
+      for (const auto& p : d.dataset.points) distinct.insert(p.values[k]);
+      if (distinct.size() > best || (distinct.size() == best && d.dataset.keys[k] == "aerosol.diameter_um")) {
+        best = distinct.size();
+        x = d.dataset.keys[k];
+      }
+    }
+    dj["x_key"] = x;
+    auto pts = nlohmann::json::array();
+    for (auto pi : d.selected) {
+      const auto& p = d.dataset.points[pi];
+      const auto& r = d.results[pi];
+      nlohmann::json c = nlohmann::json::object();
+      for (std::size_t k = 0; k < d.dataset.keys.size(); ++k) {
+        double v = 0;
+        c[d.dataset.keys[k]] = parse_number(p.values[k], v) ? nlohmann::json(v) : nlohmann::json(p.values[k]);
+      }
+      pts.push_back({{"row", p.row},
+                     {"conditions", c},
+                     {"measured", p.measured},
+                     {"predicted", num_json(r.predicted)},
+                     {"standard_error", num_json(r.standard_error)},
+                     {"error", r.run ? num_json(r.predicted - p.measured) : nlohmann::json(nullptr)},
+                     {"particles", r.particles},
+                     {"breaths", r.run ? nlohmann::json(fmt::format("{}-{}", r.first_breath, r.last_breath)) : nlohmann::json(nullptr)},
+                     {"error_text", r.run ? std::string() : r.error}});
+    }
+    dj["points"] = pts;
+    j["datasets"].push_back(dj);
+  }
+  return j;
+}
+
+std::string validation_table(const ValidationSummary& s) {
+  std::string out = fmt::format("{:<24} {:>7} {:>7} {:>9}  {:<20} {}\n", "dataset", "points", "RMS", "max|err|",
+                                "tolerance RMS, max", "verdict");
+  auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : std::string("-"); };
+  for (const auto& d : s.datasets)
+    out += fmt::format("{:<24} {:>7} {:>7} {:>9}  {:<20} {}\n", d.dataset.name, fmt::format("{}/{}", d.points_run, d.selected.size()),
+                       num(d.rms), num(d.max_abs_error), fmt::format("{}, {}", num(d.dataset.rms_tolerance), num(d.dataset.max_tolerance)),
+                       d.status() == "pass" ? "within tolerance" : d.status() == "fail" ? "OUTSIDE tolerance" : "NOT RUN: " + d.error);
+  out += fmt::format("{} dataset(s) in {:.1f} s\n", s.datasets.size(), s.elapsed);
+  return out;
+}
+
+void write_validation_outputs(const ValidationSummary& s, const ValidationOptions& o) {
+  const fs::path out(o.out_dir);
+  ensure_directory(out);
+  write_file_atomic(out / "validation.csv", validation_csv(s));
+  write_file_atomic(out / "validation_summary.json", validation_summary_json(s, o).dump(2) + "\n");
+  write_page((out / "validation_report.html").string(), Page::Validation, validation_page_data(s, o));
+}
+
+}  // namespace lungdose::io

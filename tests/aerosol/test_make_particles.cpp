@@ -49,6 +49,15 @@ TEST(Seeding, DrawsArePureFunctionsOfSeedAndParticleId) {
     ASSERT_EQ(e.seed_time[1000 + i], f.seed_time[i]);
   }
   EXPECT_GT(e.seed_time[1000], 4.0);
+  // A further batch of the same breaths from first_id = 2000: its ids (and draws) continue after e's.
+  const auto g = make_particles(o, 0, two, 77, 500, 2000);
+  ASSERT_EQ(g.size(), 1000u);
+  EXPECT_EQ(g.first_id, 2000u);
+  const auto h = make_particles(o, 0, two[0], 77, 500, 2000), k = make_particles(o, 0, two[1], 77, 500, 2500);
+  for (std::size_t i = 0; i < 500; ++i) {
+    ASSERT_EQ(g.aerodynamic_diameter[i], h.aerodynamic_diameter[i]);
+    ASSERT_EQ(g.mouth_throat[500 + i], k.mouth_throat[i]);
+  }
 }
 
 TEST(AerosolOptions, ValidateNamesEveryBadField) {

@@ -88,8 +88,9 @@ BreathTally& BreathTally::operator+=(const BreathTally& o) {
 
 BreathTally tally_breaths(const particles::Outcomes& o, std::span<const BreathWindow> windows) {
   for (std::size_t b = 1; b < windows.size(); ++b)
-    LD_ASSERT(windows[b].start >= windows[b - 1].start, "breath windows out of order: breath {} starts at {} s after {} s", b,
-              windows[b].start, windows[b - 1].start);
+    LD_ASSERT(windows[b].start >= windows[b - 1].start,
+              "breath windows out of order: breath {} starts at {} s after {} s", b, windows[b].start,
+              windows[b - 1].start);
   LD_ASSERT(o.seed_time.size() == o.size() && o.end_time.size() == o.size() && o.mass.size() == o.size(),
             "outcome arrays of unequal length ({} fates, {} seed times, {} end times, {} masses)", o.size(),
             o.seed_time.size(), o.end_time.size(), o.mass.size());

@@ -61,10 +61,10 @@ std::vector<BreathWindow> breath_windows(const flow::FlowSolution& flow);
 /// (operator+=), so a run may add particles until a standard error is reached.
 struct BreathTally {
   int breaths = 0;
-  std::vector<Tally> inhaled;                 ///< [b]: seeded in breath b
-  std::vector<Tally> exhaled;                 ///< [k * breaths + b]: inhaled in breath k, exhaled in breath b
-  std::vector<double> exhaled_mass_squared;   ///< [k * breaths + b]: sum of m^2 of those particles [kg^2]
-  std::int64_t outside = 0;                   ///< particles seeded before the first breath (none in a valid run)
+  std::vector<Tally> inhaled;                ///< [b]: seeded in breath b
+  std::vector<Tally> exhaled;                ///< [k * breaths + b]: inhaled in breath k, exhaled in breath b
+  std::vector<double> exhaled_mass_squared;  ///< [k * breaths + b]: sum of m^2 of those particles [kg^2]
+  std::int64_t outside = 0;                  ///< particles seeded before the first breath (none in a valid run)
 
   /// Mass and count exhaled in breath b, every cohort together.
   Tally exhaled_in(int b) const;
@@ -90,7 +90,7 @@ struct BreathDeposition {
   int last_steady = -1;           ///< last pooled breath (the last breath), -1 when none
   double deposition_fraction = std::numeric_limits<double>::quiet_NaN();  ///< DF over the pooled breaths [-]
   double standard_error = std::numeric_limits<double>::quiet_NaN();       ///< its standard error [-]
-  std::int64_t pooled_inhaled_count = 0;  ///< particles inhaled in the pooled breaths
+  std::int64_t pooled_inhaled_count = 0;                                  ///< particles inhaled in the pooled breaths
 
   bool empty() const { return breaths.empty(); }
   int pooled_count() const { return first_steady < 0 ? 0 : last_steady - first_steady + 1; }

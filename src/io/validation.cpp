@@ -79,9 +79,11 @@ std::vector<std::string> default_overrides(const config::CaseConfig& cfg, const 
   std::vector<std::string> extra;
   auto b = cfg.flow.breathing;
   const bool gives_inhalation = has_key(keys, "breathing.inhalation_flow_L_per_min");
-  const bool gives_exhalation = has_key(keys, "breathing.exhalation_flow_mL_per_s") || has_key(keys, "breathing.exhalation_flow_L_per_min");
+  const bool gives_exhalation =
+      has_key(keys, "breathing.exhalation_flow_mL_per_s") || has_key(keys, "breathing.exhalation_flow_L_per_min");
   if (gives_inhalation && !gives_exhalation) {
-    extra.push_back(fmt::format("breathing.exhalation_flow_L_per_min={:.17g}", b.inhalation_flow / units::kLitrePerMinute));
+    extra.push_back(
+        fmt::format("breathing.exhalation_flow_L_per_min={:.17g}", b.inhalation_flow / units::kLitrePerMinute));
     b.exhalation_flow = b.inhalation_flow;
   }
   if (b.pattern == flow::BreathingPatternKind::ConstantFlow && !has_key(keys, "breathing.breaths_per_min")) {
@@ -94,8 +96,8 @@ std::vector<std::string> default_overrides(const config::CaseConfig& cfg, const 
 
 }  // namespace
 
-ValidationDataset parse_validation_dataset(const std::string& text, const std::string& file, const std::string& case_file,
-                                           const std::vector<std::string>& overrides) {
+ValidationDataset parse_validation_dataset(const std::string& text, const std::string& file,
+                                           const std::string& case_file, const std::vector<std::string>& overrides) {
   ValidationDataset d;
   d.file = file;
   d.name = fs::path(file).stem().string();
@@ -125,9 +127,10 @@ ValidationDataset parse_validation_dataset(const std::string& text, const std::s
           double v = 0;
           if (le == std::string::npos || (what != "rms" && what != "max") ||
               !parse_number(trim_field(std::string_view(term).substr(le + 2)), v) || v < 0) {
-            problems.push_back(fmt::format("{}:{}: tolerance term \"{}\": expected `rms <= X` or `max <= X` with X >= 0 "
-                                           "(in the unit of the measured quantity)",
-                                           file, line_no, term));
+            problems.push_back(
+                fmt::format("{}:{}: tolerance term \"{}\": expected `rms <= X` or `max <= X` with X >= 0 "
+                            "(in the unit of the measured quantity)",
+                            file, line_no, term));
             continue;
           }
           (what == "rms" ? d.rms_tolerance : d.max_tolerance) = v;
@@ -152,20 +155,23 @@ ValidationDataset parse_validation_dataset(const std::string& text, const std::s
           problems.push_back(fmt::format("{}:{}: column {} `{}` appears twice", file, line_no, c + 1, name));
           continue;
         }
-        if (std::find(kValidationQuantities.begin(), kValidationQuantities.end(), name) != kValidationQuantities.end()) {
+        if (std::find(kValidationQuantities.begin(), kValidationQuantities.end(), name) !=
+            kValidationQuantities.end()) {
           if (measured_col >= 0)
-            problems.push_back(fmt::format("{}:{}: column {} `{}`: a dataset holds one measured quantity (already `{}`)",
-                                           file, line_no, c + 1, name, header[std::size_t(measured_col)]));
+            problems.push_back(
+                fmt::format("{}:{}: column {} `{}`: a dataset holds one measured quantity (already `{}`)", file,
+                            line_no, c + 1, name, header[std::size_t(measured_col)]));
           else
             measured_col = c;
           continue;
         }
         if (!config::case_schema().find(name)) {
           const auto s = config::suggest_key(name);
-          problems.push_back(fmt::format("{}:{}: column {} `{}`: unknown condition key (neither a case key of docs/config.md "
-                                         "nor a measured quantity: {}){}",
-                                         file, line_no, c + 1, name, joined(kValidationQuantities, ", "),
-                                         s.empty() ? "" : fmt::format("; did you mean `{}`?", s)));
+          problems.push_back(
+              fmt::format("{}:{}: column {} `{}`: unknown condition key (neither a case key of docs/config.md "
+                          "nor a measured quantity: {}){}",
+                          file, line_no, c + 1, name, joined(kValidationQuantities, ", "),
+                          s.empty() ? "" : fmt::format("; did you mean `{}`?", s)));
           continue;
         }
         condition_cols.push_back(c);
@@ -180,12 +186,11 @@ ValidationDataset parse_validation_dataset(const std::string& text, const std::s
     }
     ++row;
     if (fields.size() != header.size()) {
-      const std::string missing =
-          fields.size() < header.size()
-              ? fmt::format(": missing column {} `{}`", fields.size() + 1, header[fields.size()])
-              : std::string(": more values than columns");
-      problems.push_back(fmt::format("{}:{}: row {} has {} values, the header (line {}) has {} columns{}", file, line_no, row,
-                                     fields.size(), header_line, header.size(), missing));
+      const std::string missing = fields.size() < header.size() ? fmt::format(": missing column {} `{}`",
+                                                                              fields.size() + 1, header[fields.size()])
+                                                                : std::string(": more values than columns");
+      problems.push_back(fmt::format("{}:{}: row {} has {} values, the header (line {}) has {} columns{}", file,
+                                     line_no, row, fields.size(), header_line, header.size(), missing));
       continue;
     }
     if (measured_col < 0) continue;  // reported with the header
@@ -195,8 +200,8 @@ ValidationDataset parse_validation_dataset(const std::string& text, const std::s
     bool ok = true;
     const auto& mtext = fields[std::size_t(measured_col)];
     if (!parse_number(mtext, p.measured) || p.measured < 0 || p.measured > 1) {
-      problems.push_back(fmt::format("{}:{}: row {}, column {} `{}` = \"{}\": {} (a fraction, valid range [0, 1])", file,
-                                     line_no, row, measured_col + 1, d.quantity, mtext,
+      problems.push_back(fmt::format("{}:{}: row {}, column {} `{}` = \"{}\": {} (a fraction, valid range [0, 1])",
+                                     file, line_no, row, measured_col + 1, d.quantity, mtext,
                                      parse_number(mtext, p.measured) ? "outside the valid range" : "not a number"));
       ok = false;
     }
@@ -205,7 +210,8 @@ ValidationDataset parse_validation_dataset(const std::string& text, const std::s
       const auto c = std::size_t(condition_cols[k]);
       const auto& v = fields[c];
       if (v.empty()) {
-        problems.push_back(fmt::format("{}:{}: row {}, column {} `{}`: empty value", file, line_no, row, c + 1, header[c]));
+        problems.push_back(
+            fmt::format("{}:{}: row {}, column {} `{}`: empty value", file, line_no, row, c + 1, header[c]));
         ok = false;
       }
       p.values.push_back(v);
@@ -245,14 +251,18 @@ ValidationDataset parse_validation_dataset(const std::string& text, const std::s
         problems.push_back(fmt::format("{}:{}: row {}: {}", file, line_no, row, joined(case_problems(e), "; ")));
     }
   }
-  if (header.empty()) problems.push_back(fmt::format("{}: no header line (condition keys and a measured column)", file));
-  else if (row == 0) problems.push_back(fmt::format("{}: no data rows after the header (line {})", file, header_line));
+  if (header.empty())
+    problems.push_back(fmt::format("{}: no header line (condition keys and a measured column)", file));
+  else if (row == 0)
+    problems.push_back(fmt::format("{}: no data rows after the header (line {})", file, header_line));
   if (sources.empty())
-    problems.push_back(fmt::format("{}: no `# source:` line (every dataset names the publication its numbers come from)", file));
+    problems.push_back(
+        fmt::format("{}: no `# source:` line (every dataset names the publication its numbers come from)", file));
   if (!have_tolerance)
     problems.push_back(fmt::format("{}: no `# tolerance:` line (e.g. `# tolerance: rms <= 0.04, max <= 0.08`)", file));
   if (!problems.empty()) {
-    std::string msg = fmt::format("invalid validation dataset ({} problem{}):", problems.size(), problems.size() == 1 ? "" : "s");
+    std::string msg =
+        fmt::format("invalid validation dataset ({} problem{}):", problems.size(), problems.size() == 1 ? "" : "s");
     for (const auto& p : problems) msg += "\n  " + p;
     throw InputError(msg);
   }
@@ -274,7 +284,8 @@ std::string validation_data_dir() {
   std::string dir;
   if (const char* env = std::getenv("LUNGDOSE_VALIDATION_DATA"); env && *env) dir = env;
 #ifdef LUNGDOSE_VALIDATION_DIR
-  else dir = LUNGDOSE_VALIDATION_DIR;
+  else
+    dir = LUNGDOSE_VALIDATION_DIR;
 #endif
   LD_CHECK_INPUT(!dir.empty() && fs::is_directory(dir),
                  "validation datasets: folder \"{}\" not found; set LUNGDOSE_VALIDATION_DATA to the folder holding the "
@@ -295,8 +306,10 @@ std::vector<std::string> validation_dataset_files(const std::string& dir, const 
   std::vector<std::string> out;
   for (const auto& n : names) {
     const fs::path in_dir = fs::path(dir) / (n + ".csv");
-    if (fs::exists(in_dir)) out.push_back(in_dir.string());
-    else if (fs::exists(n)) out.push_back(n);
+    if (fs::exists(in_dir))
+      out.push_back(in_dir.string());
+    else if (fs::exists(n))
+      out.push_back(n);
     else {
       std::vector<std::string> stems;
       for (const auto& k : known) stems.push_back(fs::path(k).stem().string());
@@ -338,25 +351,30 @@ std::string stage_keys(const config::CaseConfig& c, std::string& subject, std::s
 }
 
 /// Predicts one point on the shared stages; batches of particles until the standard error is reached.
-ValidationPointResult predict(const config::CaseConfig& cfg, const geometry::Subject& subject, const tree::AirwayTree& airways,
-                              const flow::FlowSolution& flow, const std::vector<aerosol::BreathForFilter>& breaths,
+ValidationPointResult predict(const config::CaseConfig& cfg, const geometry::Subject& subject,
+                              const tree::AirwayTree& airways, const flow::FlowSolution& flow,
+                              const std::vector<aerosol::BreathForFilter>& breaths,
                               const std::vector<analysis::BreathWindow>& windows, const ValidationOptions& opt) {
   ValidationPointResult r;
   const std::uint64_t seed = particle_seed(cfg);
   const double target = opt.standard_error;
   const std::size_t nb = std::max<std::size_t>(1, windows.size());
   // Binomial variance is at most 1/4 per particle: a first batch that reaches the target when every breath pools.
-  std::size_t per_breath = std::max(kMinParticlesPerBreath, std::size_t(std::ceil(0.25 / (target * target * double(nb)))));
+  std::size_t per_breath =
+      std::max(kMinParticlesPerBreath, std::size_t(std::ceil(0.25 / (target * target * double(nb)))));
   analysis::BreathTally total;
   analysis::BreathDeposition dep;
   std::uint64_t next_id = 0;
   for (int batch = 0; batch < kMaxBatches; ++batch) {
-    const auto inhaled = aerosol::make_particles(cfg.aerosol, cfg.particles.seeding_rate, breaths, seed, per_breath, next_id);
+    const auto inhaled =
+        aerosol::make_particles(cfg.aerosol, cfg.particles.seeding_rate, breaths, seed, per_breath, next_id);
     next_id += inhaled.size();
     const auto outcomes = particles::track_particles(airways, flow, inhaled, cfg.particles, subject.gravity, seed);
     auto t = analysis::tally_breaths(outcomes, windows);
-    if (batch == 0) total = std::move(t);
-    else total += t;
+    if (batch == 0)
+      total = std::move(t);
+    else
+      total += t;
     dep = analysis::breath_deposition(total, windows, cfg.analysis.steady_state_breaths);
     if (!(dep.standard_error > target) || next_id >= opt.max_particles_per_point) break;
     // The variance falls as 1 / particles: the further particles that bring it to the target (10 % margin).
@@ -371,8 +389,8 @@ ValidationPointResult predict(const config::CaseConfig& cfg, const geometry::Sub
     return r;
   }
   if (dep.standard_error > target)
-    spdlog::warn("validate: standard error {:.3f} above the target {:.3f} after {} particles (the cap)", dep.standard_error,
-                 target, next_id);
+    spdlog::warn("validate: standard error {:.3f} above the target {:.3f} after {} particles (the cap)",
+                 dep.standard_error, target, next_id);
   r.run = true;
   r.predicted = dep.deposition_fraction;
   r.standard_error = dep.standard_error;
@@ -447,7 +465,8 @@ ValidationSummary run_validation(const std::vector<ValidationDataset>& datasets,
     }
     if (opt.quick && !mine.empty()) {
       // The points of the shortest breathing manoeuvre, a few evenly spaced.
-      const auto shortest = std::min_element(mine.begin(), mine.end(), [](const Work& a, const Work& b) { return a.duration < b.duration; });
+      const auto shortest = std::min_element(mine.begin(), mine.end(),
+                                             [](const Work& a, const Work& b) { return a.duration < b.duration; });
       const std::string key = shortest->flow_key;
       std::vector<Work> group;
       for (auto& w : mine)
@@ -515,9 +534,10 @@ ValidationSummary run_validation(const std::vector<ValidationDataset>& datasets,
           breaths = inhalation_breaths(flow_opts);
           windows = analysis::breath_windows(*flow);
           have_flow = w.flow_key;
-          spdlog::info("validate: breathing pattern {} of {} ({:g} mL, {:.4g} s per breath, {} breaths): flow in {:.1f} s", pattern,
-                       patterns, cfg.flow.breathing.tidal_volume / units::kMillilitre,
-                       flow::BreathingPattern(cfg.flow.breathing).period(), windows.size(), fw.seconds());
+          spdlog::info(
+              "validate: breathing pattern {} of {} ({:g} mL, {:.4g} s per breath, {} breaths): flow in {:.1f} s",
+              pattern, patterns, cfg.flow.breathing.tidal_volume / units::kMillilitre,
+              flow::BreathingPattern(cfg.flow.breathing).period(), windows.size(), fw.seconds());
         }
       } catch (const std::exception& e) {
         failed[stage] = e.what();
@@ -525,14 +545,14 @@ ValidationSummary run_validation(const std::vector<ValidationDataset>& datasets,
       }
       out = predict(cfg, *subject, *airways, *flow, breaths, windows, opt);
       if (out.run)
-        spdlog::info("validate: {} row {} ({}): predicted {:.3f} +- {:.3f}, measured {:.3f} ({} particles)", res.dataset.name,
-                     point.row, short_conditions(res.dataset, point), out.predicted, out.standard_error, point.measured,
-                     out.particles);
+        spdlog::info("validate: {} row {} ({}): predicted {:.3f} +- {:.3f}, measured {:.3f} ({} particles)",
+                     res.dataset.name, point.row, short_conditions(res.dataset, point), out.predicted,
+                     out.standard_error, point.measured, out.particles);
     } catch (const std::exception& e) {
       out = {};
       out.error = e.what();
-      spdlog::error("validate: {} row {} ({}) did not run: {}", res.dataset.name, point.row, short_conditions(res.dataset, point),
-                    e.what());
+      spdlog::error("validate: {} row {} ({}) did not run: {}", res.dataset.name, point.row,
+                    short_conditions(res.dataset, point), e.what());
     }
   }
   for (auto& res : summary.datasets) score_dataset(res);
@@ -541,16 +561,17 @@ ValidationSummary run_validation(const std::vector<ValidationDataset>& datasets,
 }
 
 std::string validation_csv(const ValidationSummary& s) {
-  std::string out = "dataset,row,line,conditions,quantity,measured,predicted,standard_error,error,particles,breaths,status\n";
+  std::string out =
+      "dataset,row,line,conditions,quantity,measured,predicted,standard_error,error,particles,breaths,status\n";
   auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string(); };
   for (const auto& d : s.datasets)
     for (auto pi : d.selected) {
       const auto& p = d.dataset.points[pi];
       const auto& r = d.results[pi];
       out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(d.dataset.name), p.row, p.line,
-                         csv_field(conditions_text(d.dataset, p)), d.dataset.quantity, num(p.measured), num(r.predicted),
-                         num(r.standard_error), r.run ? num(r.predicted - p.measured) : std::string(), r.particles,
-                         r.run ? fmt::format("{}-{}", r.first_breath, r.last_breath) : std::string(),
+                         csv_field(conditions_text(d.dataset, p)), d.dataset.quantity, num(p.measured),
+                         num(r.predicted), num(r.standard_error), r.run ? num(r.predicted - p.measured) : std::string(),
+                         r.particles, r.run ? fmt::format("{}-{}", r.first_breath, r.last_breath) : std::string(),
                          csv_field(r.run ? std::string("ok") : "not run: " + r.error));
     }
   return out;
@@ -578,7 +599,8 @@ nlohmann::json dataset_head(const ValidationDatasetResult& d) {
 
 nlohmann::json validation_summary_json(const ValidationSummary& s, const ValidationOptions& o) {
   nlohmann::json j;
-  j["units"] = "rms, max_abs_error and tolerances in the unit of the quantity (fractions [-]); error = predicted - measured";
+  j["units"] =
+      "rms, max_abs_error and tolerances in the unit of the quantity (fractions [-]); error = predicted - measured";
   j["lungdose_version"] = LUNGDOSE_VERSION;
   j["case_file"] = o.case_file;
   j["overrides"] = o.overrides;
@@ -631,7 +653,8 @@ nlohmann::json validation_page_data(const ValidationSummary& s, const Validation
                      {"standard_error", num_json(r.standard_error)},
                      {"error", r.run ? num_json(r.predicted - p.measured) : nlohmann::json(nullptr)},
                      {"particles", r.particles},
-                     {"breaths", r.run ? nlohmann::json(fmt::format("{}-{}", r.first_breath, r.last_breath)) : nlohmann::json(nullptr)},
+                     {"breaths", r.run ? nlohmann::json(fmt::format("{}-{}", r.first_breath, r.last_breath))
+                                       : nlohmann::json(nullptr)},
                      {"error_text", r.run ? std::string() : r.error}});
     }
     dj["points"] = pts;
@@ -645,9 +668,12 @@ std::string validation_table(const ValidationSummary& s) {
                                 "tolerance RMS, max", "verdict");
   auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : std::string("-"); };
   for (const auto& d : s.datasets)
-    out += fmt::format("{:<24} {:>7} {:>7} {:>9}  {:<20} {}\n", d.dataset.name, fmt::format("{}/{}", d.points_run, d.selected.size()),
-                       num(d.rms), num(d.max_abs_error), fmt::format("{}, {}", num(d.dataset.rms_tolerance), num(d.dataset.max_tolerance)),
-                       d.status() == "pass" ? "within tolerance" : d.status() == "fail" ? "OUTSIDE tolerance" : "NOT RUN: " + d.error);
+    out += fmt::format("{:<24} {:>7} {:>7} {:>9}  {:<20} {}\n", d.dataset.name,
+                       fmt::format("{}/{}", d.points_run, d.selected.size()), num(d.rms), num(d.max_abs_error),
+                       fmt::format("{}, {}", num(d.dataset.rms_tolerance), num(d.dataset.max_tolerance)),
+                       d.status() == "pass"   ? "within tolerance"
+                       : d.status() == "fail" ? "OUTSIDE tolerance"
+                                              : "NOT RUN: " + d.error);
   out += fmt::format("{} dataset(s) in {:.1f} s\n", s.datasets.size(), s.elapsed);
   return out;
 }

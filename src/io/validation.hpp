@@ -39,22 +39,22 @@ inline const std::vector<std::string> kValidationQuantities = {"total_deposition
 
 /// One row of a dataset.
 struct ValidationPoint {
-  int line = 0;                         ///< line in the file (1-based)
-  int row = 0;                          ///< data row (1-based)
-  std::vector<std::string> values;      ///< condition values as written, in ValidationDataset::keys order
-  std::vector<std::string> overrides;   ///< the KEY=VALUE overrides of the point (conditions and defaults)
-  double measured = 0;                  ///< measured quantity [-]
+  int line = 0;                        ///< line in the file (1-based)
+  int row = 0;                         ///< data row (1-based)
+  std::vector<std::string> values;     ///< condition values as written, in ValidationDataset::keys order
+  std::vector<std::string> overrides;  ///< the KEY=VALUE overrides of the point (conditions and defaults)
+  double measured = 0;                 ///< measured quantity [-]
 };
 
 struct ValidationDataset {
-  std::string name;    ///< file stem
-  std::string file;    ///< path as given
-  std::string source;  ///< the `# source:` lines, joined
+  std::string name;                ///< file stem
+  std::string file;                ///< path as given
+  std::string source;              ///< the `# source:` lines, joined
   std::vector<std::string> notes;  ///< the other comment lines
   std::string quantity;            ///< the measured column, one of kValidationQuantities
   double rms_tolerance = std::numeric_limits<double>::infinity();  ///< [-]
   double max_tolerance = std::numeric_limits<double>::infinity();  ///< [-]
-  std::vector<std::string> keys;   ///< condition case keys, in column order
+  std::vector<std::string> keys;                                   ///< condition case keys, in column order
   std::vector<ValidationPoint> points;
 };
 
@@ -63,7 +63,8 @@ struct ValidationDataset {
 /// listing every problem with file, line, row, column and value: a missing column, a missing source or
 /// tolerance line, an unknown condition key, a value out of its key's range, a measured value outside
 /// [0, 1].
-ValidationDataset parse_validation_dataset(const std::string& text, const std::string& file, const std::string& case_file,
+ValidationDataset parse_validation_dataset(const std::string& text, const std::string& file,
+                                           const std::string& case_file,
                                            const std::vector<std::string>& overrides = {});
 /// Read and parse a file (InputError naming it when it cannot be read).
 ValidationDataset read_validation_dataset(const std::string& path, const std::string& case_file,
@@ -79,13 +80,13 @@ std::vector<std::string> validation_dataset_files(const std::string& dir, const 
 
 struct ValidationOptions {
   std::string out_dir = "lungdose-validation";
-  std::string case_file;                ///< the validation case (validation_case.toml of the data folder)
-  std::vector<std::string> overrides;   ///< --set, applied to every point before its conditions
-  bool quick = false;                   ///< a few points per dataset (its shortest breathing pattern)
-  double standard_error = 0.01;         ///< target standard error of each prediction [-]
+  std::string case_file;                           ///< the validation case (validation_case.toml of the data folder)
+  std::vector<std::string> overrides;              ///< --set, applied to every point before its conditions
+  bool quick = false;                              ///< a few points per dataset (its shortest breathing pattern)
+  double standard_error = 0.01;                    ///< target standard error of each prediction [-]
   std::uint64_t max_particles_per_point = 400000;  ///< cap of the particle batches of one point
-  int threads = 0;                      ///< recorded
-  bool quiet = false;                   ///< no per-dataset table on stdout
+  int threads = 0;                                 ///< recorded
+  bool quiet = false;                              ///< no per-dataset table on stdout
 };
 
 /// Points of quick mode per dataset.
@@ -97,16 +98,16 @@ struct ValidationPointResult {
   bool run = false;  ///< a prediction was made
   double predicted = std::numeric_limits<double>::quiet_NaN();
   double standard_error = std::numeric_limits<double>::quiet_NaN();
-  std::uint64_t particles = 0;       ///< particles tracked (all batches)
+  std::uint64_t particles = 0;            ///< particles tracked (all batches)
   int first_breath = 0, last_breath = 0;  ///< steady-state breaths pooled (1-based)
-  std::string error;                 ///< why it did not run
+  std::string error;                      ///< why it did not run
 };
 
 struct ValidationDatasetResult {
   ValidationDataset dataset;
-  std::vector<std::size_t> selected;            ///< indices of the points run (all; quick: a few)
-  std::vector<ValidationPointResult> results;   ///< one per dataset point (unselected ones stay not run)
-  double rms = std::numeric_limits<double>::quiet_NaN();            ///< over the selected points [-]
+  std::vector<std::size_t> selected;                      ///< indices of the points run (all; quick: a few)
+  std::vector<ValidationPointResult> results;             ///< one per dataset point (unselected ones stay not run)
+  double rms = std::numeric_limits<double>::quiet_NaN();  ///< over the selected points [-]
   double max_abs_error = std::numeric_limits<double>::quiet_NaN();  ///< [-]
   std::size_t points_run = 0;
   std::string error;  ///< the first error of a point that did not run ("" when all ran)

@@ -149,10 +149,14 @@ TEST(BreathDeposition, StandardErrorMatchesTheScatterOfRepeatedExperiments) {
     for (int k = 0; k < 3; ++k)
       for (int i = 0; i < per_breath; ++i) {
         const double x = u(rng), seed = 4.0 * k + 1;
-        if (x < 0.3) b.add(Fate::Exhaled, seed, seed + 2);
-        else if (x < 0.5 && k < 2) b.add(Fate::Exhaled, seed, seed + 6);
-        else if (x < 0.5) b.add(Fate::Airborne, seed, 12);
-        else b.add(Fate::Alveolar, seed, seed + 1);
+        if (x < 0.3)
+          b.add(Fate::Exhaled, seed, seed + 2);
+        else if (x < 0.5 && k < 2)
+          b.add(Fate::Exhaled, seed, seed + 6);
+        else if (x < 0.5)
+          b.add(Fate::Airborne, seed, 12);
+        else
+          b.add(Fate::Alveolar, seed, seed + 1);
       }
     const auto d = breath_deposition(b.o, w, 1);
     sum += d.deposition_fraction;

@@ -47,9 +47,12 @@ std::vector<std::string> fields(const std::string& line) {
   std::string cur;
   bool quoted = false;
   for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) out.push_back(cur), cur.clear();
-    else cur += c;
+    if (c == '"')
+      quoted = !quoted;
+    else if (c == ',' && !quoted)
+      out.push_back(cur), cur.clear();
+    else
+      cur += c;
   }
   out.push_back(cur);
   return out;
@@ -60,7 +63,8 @@ std::map<std::string, std::vector<double>> errors_of(const fs::path& csv) {
   std::ifstream in(csv);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "dataset,row,line,conditions,quantity,measured,predicted,standard_error,error,particles,breaths,status");
+  EXPECT_EQ(line,
+            "dataset,row,line,conditions,quantity,measured,predicted,standard_error,error,particles,breaths,status");
   std::map<std::string, std::vector<double>> out;
   while (std::getline(in, line)) {
     const auto f = fields(line);
@@ -73,7 +77,8 @@ std::map<std::string, std::vector<double>> errors_of(const fs::path& csv) {
 const char* kFast = " --quiet --set subject.synthetic.voxel_size_mm=4 ";
 /// Two points at 30 breaths/min (1000 mL at 60 L/min: the fastest pattern, a small flow solution).
 const char* kRows =
-    "breathing.tidal_volume_mL,breathing.inhalation_flow_L_per_min,breathing.breaths_per_min,aerosol.diameter_um,total_deposition\n"
+    "breathing.tidal_volume_mL,breathing.inhalation_flow_L_per_min,breathing.breaths_per_min,aerosol.diameter_um,total_"
+    "deposition\n"
     "1000,60,30,1,0.08\n1000,60,30,3,0.44\n";
 
 }  // namespace
@@ -99,7 +104,8 @@ TEST(Validate, QuickRunOfTheShippedDatasetsWritesItsFilesAndExitsByTheirToleranc
     const double rms = std::sqrt(sq / double(errors.at(name).size()));
     EXPECT_NEAR(ds["rms"].get<double>(), rms, 1e-5) << name;
     EXPECT_NEAR(ds["max_abs_error"].get<double>(), mx, 1e-5) << name;
-    const bool within = rms <= ds["tolerance"]["rms"].get<double>() + 1e-5 && mx <= ds["tolerance"]["max"].get<double>() + 1e-5;
+    const bool within =
+        rms <= ds["tolerance"]["rms"].get<double>() + 1e-5 && mx <= ds["tolerance"]["max"].get<double>() + 1e-5;
     EXPECT_EQ(ds["within"].get<bool>(), within) << name;
     // The printed table gives each dataset's RMS.
     char text[32];
@@ -116,11 +122,12 @@ TEST(Validate, DatasetsPassFailOrDoNotRunEachOnItsOwn) {
   std::ofstream(d / "wide.csv") << "# source: test\n# tolerance: rms <= 1, max <= 1\n" << kRows;
   std::ofstream(d / "narrow.csv") << "# source: test\n# tolerance: rms <= 0.000001\n" << kRows;
   std::ofstream(d / "broken.nii") << std::string(400, 'x');  // valid case keys, an unreadable image
-  std::ofstream(d / "unreadable.csv") << "# source: test\n# tolerance: max <= 1\nsubject.source,subject.label_image,aerosol.diameter_um,total_deposition\n"
+  std::ofstream(d / "unreadable.csv") << "# source: test\n# tolerance: max <= "
+                                         "1\nsubject.source,subject.label_image,aerosol.diameter_um,total_deposition\n"
                                       << "label_image," << (d / "broken.nii").string() << ",1,0.2\n";
   std::string out;
-  const std::string data = " --dataset " + (d / "wide.csv").string() + " --dataset " + (d / "narrow.csv").string() + " " +
-                           (d / "unreadable.csv").string();
+  const std::string data = " --dataset " + (d / "wide.csv").string() + " --dataset " + (d / "narrow.csv").string() +
+                           " " + (d / "unreadable.csv").string();
   EXPECT_EQ(run("validate --quick" + std::string(kFast) + data + " --out " + (d / "o").string(), out), 1) << out;
   const auto s = read_json(d / "o" / "validation_summary.json");
   ASSERT_EQ(s["datasets"].size(), 3u) << s.dump(2);
@@ -137,7 +144,11 @@ TEST(Validate, DatasetsPassFailOrDoNotRunEachOnItsOwn) {
   EXPECT_EQ(errors.count("unreadable"), 0u);
   EXPECT_TRUE(fs::exists(d / "o" / "validation_report.html"));
   // Alone, the dataset within its tolerance exits 0.
-  EXPECT_EQ(run("validate --quick" + std::string(kFast) + "--dataset " + (d / "wide.csv").string() + " --out " + (d / "p").string(), out), 0) << out;
+  EXPECT_EQ(run("validate --quick" + std::string(kFast) + "--dataset " + (d / "wide.csv").string() + " --out " +
+                    (d / "p").string(),
+                out),
+            0)
+      << out;
   fs::remove_all(d);
 }
 
@@ -150,17 +161,22 @@ TEST(Validate, BadDatasetExitsTwoNamingFileRowAndColumnAndRunsNothing) {
     std::vector<std::string> words;
   };
   const std::vector<Bad> cases = {
-      {"missing.csv", head + "breathing.tidal_volume_mL,aerosol.diameter_um,total_deposition\n1000,1,0.2\n1000,0.3\n",
+      {"missing.csv",
+       head + "breathing.tidal_volume_mL,aerosol.diameter_um,total_deposition\n1000,1,0.2\n1000,0.3\n",
        {"missing.csv:5: row 2", "missing column 3 `total_deposition`"}},
-      {"unknown.csv", head + "breathing.tidal_volum_mL,total_deposition\n1000,0.2\n",
-       {"unknown.csv:3: column 1 `breathing.tidal_volum_mL`: unknown condition key", "did you mean `breathing.tidal_volume_mL`"}},
-      {"range.csv", head + "aerosol.diameter_um,total_deposition\n1,0.2\n1000,0.3\n",
+      {"unknown.csv",
+       head + "breathing.tidal_volum_mL,total_deposition\n1000,0.2\n",
+       {"unknown.csv:3: column 1 `breathing.tidal_volum_mL`: unknown condition key",
+        "did you mean `breathing.tidal_volume_mL`"}},
+      {"range.csv",
+       head + "aerosol.diameter_um,total_deposition\n1,0.2\n1000,0.3\n",
        {"range.csv:5: row 2, column 1 `aerosol.diameter_um` = 1000: outside the valid range ([0.001, 100], um)"}},
   };
   for (const auto& c : cases) {
     std::ofstream(d / c.file) << c.text;
     std::string out;
-    EXPECT_EQ(run("validate --quiet --dataset " + (d / c.file).string() + " --out " + (d / "o").string(), out), 2) << c.file << out;
+    EXPECT_EQ(run("validate --quiet --dataset " + (d / c.file).string() + " --out " + (d / "o").string(), out), 2)
+        << c.file << out;
     for (const auto& w : c.words) EXPECT_TRUE(has(out, w)) << c.file << ": " << w << "\n" << out;
   }
   EXPECT_FALSE(fs::exists(d / "o" / "validation.csv"));  // every dataset is read before anything runs

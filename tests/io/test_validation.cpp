@@ -33,13 +33,14 @@ bool has(const std::string& s, const std::string& w) { return s.find(w) != std::
 }  // namespace
 
 TEST(ValidationDataset, ReadsConditionsMeasuredValuesAndTolerance) {
-  const auto d = io::parse_validation_dataset(std::string(kHead) +
-                                                  "# transcribed by hand\n"
-                                                  "breathing.tidal_volume_mL,breathing.inhalation_flow_L_per_min,aerosol.diameter_um,total_deposition\n"
-                                                  "1000,15,1,0.24\n"
-                                                  "\n"
-                                                  "1000,30,2,0.34\n",
-                                              "data/some_dataset.csv", kCase);
+  const auto d = io::parse_validation_dataset(
+      std::string(kHead) +
+          "# transcribed by hand\n"
+          "breathing.tidal_volume_mL,breathing.inhalation_flow_L_per_min,aerosol.diameter_um,total_deposition\n"
+          "1000,15,1,0.24\n"
+          "\n"
+          "1000,30,2,0.34\n",
+      "data/some_dataset.csv", kCase);
   EXPECT_EQ(d.name, "some_dataset");
   EXPECT_EQ(d.source, "Someone et al. 2000, J Test 1:1");
   EXPECT_EQ(d.quantity, "total_deposition");
@@ -57,10 +58,11 @@ TEST(ValidationDataset, ReadsConditionsMeasuredValuesAndTolerance) {
 }
 
 TEST(ValidationDataset, DefaultsAreExhalationAtTheInhalationFlowAndNoPause) {
-  const auto d = io::parse_validation_dataset(std::string(kHead) +
-                                                  "breathing.tidal_volume_mL,breathing.inhalation_flow_L_per_min,aerosol.diameter_um,total_deposition\n"
-                                                  "1000,15,1,0.24\n",
-                                              "t.csv", kCase);
+  const auto d = io::parse_validation_dataset(
+      std::string(kHead) +
+          "breathing.tidal_volume_mL,breathing.inhalation_flow_L_per_min,aerosol.diameter_um,total_deposition\n"
+          "1000,15,1,0.24\n",
+      "t.csv", kCase);
   const auto& ov = d.points[0].overrides;
   auto find = [&](const std::string& key) {
     for (const auto& o : ov)
@@ -72,7 +74,8 @@ TEST(ValidationDataset, DefaultsAreExhalationAtTheInhalationFlowAndNoPause) {
   EXPECT_NEAR(find("breathing.breaths_per_min"), 7.5, 1e-9);
   // A dataset that gives them keeps its own.
   const auto e = io::parse_validation_dataset(std::string(kHead) +
-                                                  "breathing.inhalation_flow_L_per_min,breathing.exhalation_flow_L_per_min,breathing.breaths_per_min,total_deposition\n"
+                                                  "breathing.inhalation_flow_L_per_min,breathing.exhalation_flow_L_per_"
+                                                  "min,breathing.breaths_per_min,total_deposition\n"
                                                   "15,30,4,0.3\n",
                                               "t.csv", kCase);
   for (const auto& o : e.points[0].overrides) {
@@ -87,9 +90,13 @@ TEST(ValidationDataset, MissingMeasuredColumnNamesTheFileAndLine) {
 }
 
 TEST(ValidationDataset, RowWithAMissingValueNamesRowAndColumn) {
-  const auto m = error_of(std::string(kHead) + "breathing.tidal_volume_mL,aerosol.diameter_um,total_deposition\n1000,1,0.2\n1000,0.3\n");
-  EXPECT_TRUE(has(m, "t.csv:5: row 2 has 2 values, the header (line 3) has 3 columns: missing column 3 `total_deposition`")) << m;
-  const auto e = error_of(std::string(kHead) + "breathing.tidal_volume_mL,aerosol.diameter_um,total_deposition\n,1,0.2\n");
+  const auto m = error_of(std::string(kHead) +
+                          "breathing.tidal_volume_mL,aerosol.diameter_um,total_deposition\n1000,1,0.2\n1000,0.3\n");
+  EXPECT_TRUE(
+      has(m, "t.csv:5: row 2 has 2 values, the header (line 3) has 3 columns: missing column 3 `total_deposition`"))
+      << m;
+  const auto e =
+      error_of(std::string(kHead) + "breathing.tidal_volume_mL,aerosol.diameter_um,total_deposition\n,1,0.2\n");
   EXPECT_TRUE(has(e, "t.csv:4: row 1, column 1 `breathing.tidal_volume_mL`: empty value")) << e;
 }
 
@@ -100,19 +107,27 @@ TEST(ValidationDataset, UnknownConditionKeyNamesTheColumnAndSuggests) {
 }
 
 TEST(ValidationDataset, ValueOutOfRangeNamesRowColumnValueAndRange) {
-  const auto m = error_of(std::string(kHead) + "breathing.tidal_volume_mL,aerosol.diameter_um,total_deposition\n1000,1,0.2\n1000,250,0.3\n");
-  EXPECT_TRUE(has(m, "t.csv:5: row 2, column 2 `aerosol.diameter_um` = 250: outside the valid range ([0.001, 100], um)")) << m;
+  const auto m = error_of(std::string(kHead) +
+                          "breathing.tidal_volume_mL,aerosol.diameter_um,total_deposition\n1000,1,0.2\n1000,250,0.3\n");
+  EXPECT_TRUE(
+      has(m, "t.csv:5: row 2, column 2 `aerosol.diameter_um` = 250: outside the valid range ([0.001, 100], um)"))
+      << m;
   const auto f = error_of(std::string(kHead) + "aerosol.diameter_um,total_deposition\n1,1.5\n2,x\n");
-  EXPECT_TRUE(has(f, "t.csv:4: row 1, column 2 `total_deposition` = \"1.5\": outside the valid range (a fraction, valid range [0, 1])")) << f;
+  EXPECT_TRUE(has(f,
+                  "t.csv:4: row 1, column 2 `total_deposition` = \"1.5\": outside the valid range (a fraction, valid "
+                  "range [0, 1])"))
+      << f;
   EXPECT_TRUE(has(f, "t.csv:5: row 2, column 2 `total_deposition` = \"x\": not a number")) << f;
 }
 
 TEST(ValidationDataset, ValuesThatDoNotFitTogetherNameTheRow) {
   // 30 breaths/min leave 2 s per breath; 1000 mL at 15 L/min need 4 s in and 4 s out.
-  const auto m = error_of(std::string(kHead) +
-                          "breathing.tidal_volume_mL,breathing.inhalation_flow_L_per_min,breathing.breaths_per_min,total_deposition\n"
-                          "1000,15,30,0.2\n");
-  EXPECT_TRUE(has(m, "t.csv:4: row 1: breathing.breaths_per_min = 30: one breath lasts 8 s, longer than the period")) << m;
+  const auto m = error_of(
+      std::string(kHead) +
+      "breathing.tidal_volume_mL,breathing.inhalation_flow_L_per_min,breathing.breaths_per_min,total_deposition\n"
+      "1000,15,30,0.2\n");
+  EXPECT_TRUE(has(m, "t.csv:4: row 1: breathing.breaths_per_min = 30: one breath lasts 8 s, longer than the period"))
+      << m;
 }
 
 TEST(ValidationDataset, SourceAndToleranceAreRequired) {
@@ -121,8 +136,10 @@ TEST(ValidationDataset, SourceAndToleranceAreRequired) {
   EXPECT_TRUE(has(m, "t.csv: no `# tolerance:` line")) << m;
   const auto t = error_of("# source: x\n# tolerance: rms < 0.04\naerosol.diameter_um,total_deposition\n1,0.2\n");
   EXPECT_TRUE(has(t, "t.csv:2: tolerance term \"rms < 0.04\"")) << t;
-  EXPECT_TRUE(has(error_of(std::string(kHead) + "aerosol.diameter_um,total_deposition\n"), "no data rows")) << error_of(std::string(kHead) + "aerosol.diameter_um,total_deposition\n");
-  EXPECT_TRUE(has(error_of(std::string(kHead) + "aerosol.diameter_um,aerosol.diameter_um,total_deposition\n1,1,0.1\n"), "appears twice"));
+  EXPECT_TRUE(has(error_of(std::string(kHead) + "aerosol.diameter_um,total_deposition\n"), "no data rows"))
+      << error_of(std::string(kHead) + "aerosol.diameter_um,total_deposition\n");
+  EXPECT_TRUE(has(error_of(std::string(kHead) + "aerosol.diameter_um,aerosol.diameter_um,total_deposition\n1,1,0.1\n"),
+                  "appears twice"));
 }
 
 TEST(ValidationDataset, ShippedDatasetsReadWithTheirSourcesAndTolerances) {

@@ -16,7 +16,7 @@ double mouth_throat_efficiency(double aerodynamic_diameter, double mean_flow, do
 
 /// Diffusional (thermodynamic) mouth-throat deposition on inhalation, the ICRP 66 (1994, Annex D) ET2
 /// mouth filter: eta_th = 1 - exp(-9 sqrt(D Q^-0.25)), D in cm^2/s, Q in cm^3/s. It matters below
-/// ~0.1 um (0.4 at 20 nm and 250 cm^3/s) and is < 0.003 above 1 um.
+/// ~0.05 um (0.05 at 20 nm, 0.19 at 5 nm, at 250 cm^3/s) and is < 0.003 above 1 um.
 /// @param diffusion  Brownian diffusion coefficient of the particle [m^2/s], >= 0
 /// @param mean_flow  mean inspiratory flow Q [m^3/s], > 0
 double mouth_throat_diffusion_efficiency(double diffusion, double mean_flow);

@@ -97,8 +97,8 @@ void add_particles_keys(Schema& s) {
   s.keys.push_back(choice_key("particles.acinus.geometry", {"haefeli_bleuer_weibel", "weibel_17_23"}, "haefeli_bleuer_weibel",
                               "Acinar path: Haefeli-Bleuer & Weibel 1988 (9 generations, the keys below) or Weibel 1963 model A generations 17-23",
                               [](CaseConfig& c, int i) { c.particles.acinus.geometry = particles::AcinarGeometry(i); }));
-  s.keys.push_back(real_key("particles.acinus.dispersion_inspiration", "", 1, 0, 10, 1.08,
-                            "Axial dispersion D = D_B + k |u| d in the acinar lumen on inspiration (Scherer et al. 1975: 1.08)",
+  s.keys.push_back(real_key("particles.acinus.dispersion_inspiration", "", 1, 0, 10, 0.37,
+                            "Axial dispersion D = D_B + k |u| d in the acinar lumen on inspiration (Scherer et al. 1975: 1.08 in the central airways, 0.37 on expiration; at the acinus' Re < 1 without the inertial excess)",
                             [](CaseConfig& c) -> double& { return c.particles.acinus.dispersion_inspiration; }));
   s.keys.push_back(real_key("particles.acinus.dispersion_expiration", "", 1, 0, 10, 0.37,
                             "Axial dispersion coefficient k on expiration (Scherer et al. 1975: 0.37)",

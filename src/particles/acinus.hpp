@@ -29,9 +29,11 @@
 /// these Reynolds numbers (Tsuda et al. 1995): a particle in the sleeve stays at its place and returns
 /// to the lumen when the cluster's volume falls back below the volume at which it entered.
 /// Mixing. An axial random walk of the lumen particle, D_ax = D_B + kappa |u| 2 r (the dispersion law
-/// of Scherer et al. 1975, J Appl Physiol 38:719, kappa = 1.08 on inspiration and 0.37 on expiration as
-/// measured there, both case keys), so a bolus disperses and particles pushed into slower, deeper gas
-/// stay in the lung after the breath.
+/// of Scherer et al. 1975, J Appl Physiol 38:719), so a bolus disperses and particles pushed into slower,
+/// deeper gas stay in the lung after the breath. Scherer measured kappa = 1.08 on inspiration and 0.37 on
+/// expiration in a cast of the central airways; the inspiratory excess comes from inertial secondary
+/// flows at the bifurcations, which vanish at the acinus' Reynolds numbers (< 1), so both directions
+/// take 0.37 by default (both are case keys; docs/MODEL_particles.md gives the effect of each choice).
 ///
 /// Deposition, each by a closed form for a duct of the outer radius R (a particle falling or diffusing
 /// out of the lumen crosses the open alveolar mouths and lands on the alveolar wall; the generation models

@@ -62,9 +62,11 @@ struct AcinarOptions {
   double duct_diameter_entry = 0.5e-3;   ///< inner (lumen) duct diameter at the entrance [m]
   double duct_diameter_end = 0.27e-3;    ///< inner duct diameter at the last generation [m]
   double alveolus_volume = 4.2e-12;      ///< mean alveolar volume [m^3] (4.2e6 um^3, Ochs et al. 2004)
-  /// Axial dispersion D_ax = D_B + kappa |u| d of the lumen, kappa on inspiration and on expiration [-]
-  /// (Scherer et al. 1975: 1.08 and 0.37).
-  double dispersion_inspiration = 1.08;
+  /// Axial dispersion D_ax = D_B + kappa |u| d of the lumen, kappa on inspiration and on expiration [-].
+  /// Scherer et al. (1975) measured 1.08 (inspiration) and 0.37 (expiration) in a cast of the central
+  /// airways; the inspiratory excess comes from inertial secondary flows at the bifurcations, absent at
+  /// the acinus' Reynolds numbers (< 1), so both directions take the expiratory 0.37 (particles/acinus.hpp).
+  double dispersion_inspiration = 0.37;
   double dispersion_expiration = 0.37;
   bool deposition = true;                ///< deposit by sedimentation, diffusion and impaction in the acinus
 };

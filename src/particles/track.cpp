@@ -792,7 +792,7 @@ void Tracker::track(std::size_t id, Outcomes& out, Counters& cnt, Recorder* rec)
         if (G.child_count == 0) {
           st.cluster = G.cluster;
           const bool reentry = st.cluster == st.last_cluster && st.t - st.left_time < kReentryGuard;
-          if (o_.deposition && (!acinar_transport_ || reentry)) {
+          if (o_.deposition && (!acinar_transport_ || (reentry && o_.acinus.deposition))) {
             if (reentry) ++cnt.guard;
             alveolar(st.t);
             return;

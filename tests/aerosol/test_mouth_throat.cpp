@@ -52,11 +52,12 @@ TEST(MouthThroat, FilterRemovesExpectedFractionAndCanBeDisabled) {
 
 TEST(MouthThroat, DiffusionalTermFollowsIcrp66AndMattersOnlyForUltrafineParticles) {
   // ICRP 66 ET2 mouth, thermodynamic: 1 - exp(-9 sqrt(D Q^-0.25)), D [cm^2/s], Q [cm^3/s].
-  // 20 nm at 37 degC: D ~ 1.37e-2 cm^2/s (slip-corrected Stokes-Einstein).
-  const double d20 = 1.37e-6;  // m^2/s
-  const double expected = 1 - std::exp(-9 * std::sqrt(1.37e-2 * std::pow(250.0, -0.25)));
+  // 20 nm at 37 degC: D = 1.47e-8 m^2/s = 1.47e-4 cm^2/s (slip-corrected Stokes-Einstein; Hinds 1999
+  // table A.9 gives 1.3e-4 cm^2/s at 20 degC).
+  const double d20 = 1.47e-8;  // m^2/s
+  const double expected = 1 - std::exp(-9 * std::sqrt(1.47e-4 * std::pow(250.0, -0.25)));
   EXPECT_NEAR(aerosol::mouth_throat_diffusion_efficiency(d20, 250e-6), expected, 1e-12);
-  EXPECT_NEAR(expected, 0.40, 0.02);
+  EXPECT_NEAR(expected, 0.053, 0.002);
   // 1 um (D ~ 2.8e-11 m^2/s): negligible next to impaction; the combination is sqrt(ae^2 + th^2).
   const double th1 = aerosol::mouth_throat_diffusion_efficiency(2.8e-11, 250e-6);
   EXPECT_LT(th1, 0.003);

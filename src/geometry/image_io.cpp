@@ -310,9 +310,7 @@ LabelImage read_label_image(const std::string& path, const std::map<std::string,
   return out;
 }
 
-std::vector<float> read_scalar_image_on_grid(const std::string& path, const ImageGeometry& grid) {
-  ImageGeometry g;
-  auto io = open_image(path, g);
+void check_same_grid(const std::string& path, const ImageGeometry& g, const ImageGeometry& grid) {
   if (g.size != grid.size)
     throw InputError(fmt::format("{}: image size {}x{}x{} differs from the label grid {}x{}x{}", path, g.size[0],
                                  g.size[1], g.size[2], grid.size[0], grid.size[1], grid.size[2]));
@@ -328,9 +326,37 @@ std::vector<float> read_scalar_image_on_grid(const std::string& path, const Imag
   for (int e = 0; e < 9; ++e)
     if (std::abs(g.direction[e] - grid.direction[e]) > 1e-3)
       throw InputError(fmt::format("{}: image direction (orientation) differs from the label grid's", path));
+}
+
+std::vector<float> read_scalar_image_on_grid(const std::string& path, const ImageGeometry& grid) {
+  ImageGeometry g;
+  auto io = open_image(path, g);
+  check_same_grid(path, g, grid);
   auto img = read_pixels<float>(path, io.GetPointer());
   const float* buf = img->GetBufferPointer();
   return std::vector<float>(buf, buf + grid.voxel_count());
+}
+
+std::vector<std::uint8_t> read_binary_mask(const std::string& path, std::int64_t label, ImageGeometry& geometry) {
+  auto io = open_image(path, geometry);
+  const std::size_t n = geometry.voxel_count();
+  std::vector<std::uint8_t> mask(n, 0);
+  const auto type = io->GetComponentType();
+  auto threshold = [&](const auto* buf) {
+    for (std::size_t v = 0; v < n; ++v) mask[v] = label == 0 ? (buf[v] != 0 ? 1 : 0) : (buf[v] == label ? 1 : 0);
+  };
+  if (type == itk::IOComponentEnum::FLOAT || type == itk::IOComponentEnum::DOUBLE) {
+    // Floating-point masks (interpolated or probabilistic): lumen above one half, or the label rounded.
+    auto img = read_pixels<float>(path, io.GetPointer());
+    const float* buf = img->GetBufferPointer();
+    for (std::size_t v = 0; v < n; ++v)
+      mask[v] = label == 0 ? (buf[v] > 0.5f ? 1 : 0) : (std::llround(buf[v]) == label ? 1 : 0);
+  } else if (type == itk::IOComponentEnum::UCHAR) {
+    threshold(read_pixels<std::uint8_t>(path, io.GetPointer())->GetBufferPointer());
+  } else {
+    threshold(read_pixels<std::int32_t>(path, io.GetPointer())->GetBufferPointer());
+  }
+  return mask;
 }
 
 void write_label_image(const std::string& path, const ImageGeometry& grid, const std::vector<std::uint8_t>& labels) {

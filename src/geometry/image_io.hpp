@@ -29,6 +29,15 @@ LabelImage read_label_image(const std::string& path, const std::map<std::string,
 /// half the smallest voxel edge, spacing such that the extent differs by under half a voxel, direction
 /// cosines within 1e-3. Values as float. InputError names the file and the mismatching quantity.
 std::vector<float> read_scalar_image_on_grid(const std::string& path, const ImageGeometry& grid);
+/// Throws InputError naming `path` and the mismatching quantity when `g` (the geometry of the image in
+/// `path`) is not `grid` within the tolerances of read_scalar_image_on_grid.
+void check_same_grid(const std::string& path, const ImageGeometry& g, const ImageGeometry& grid);
+/// Read a binary mask (e.g. an airway lumen segmentation) and its geometry: 1 where the voxel is in the
+/// mask, else 0. label == 0: every non-zero voxel of an integer image, every voxel above 0.5 of a
+/// floating-point image; label != 0: the voxels equal to label (floating-point values rounded).
+/// Throws InputError naming the file when it is missing, unreadable or geometrically invalid (as
+/// read_label_image). @post result.size() == geometry.voxel_count().
+std::vector<std::uint8_t> read_binary_mask(const std::string& path, std::int64_t label, ImageGeometry& geometry);
 /// Write an 8-bit label image (format from the extension: .nii, .nii.gz, .nrrd, .seg.nrrd, .nhdr, .mha,
 /// .mhd; compressed where the format allows). Atomic: written under a temporary name, then renamed
 /// (.mhd/.nhdr: data file first, header last). InputError naming the file on failure.

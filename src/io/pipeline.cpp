@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 #include "aerosol/aerosol.hpp"
 #include "analysis/metrics.hpp"
@@ -20,6 +21,7 @@
 #include "flow/breathing.hpp"
 #include "flow/solve_flow.hpp"
 #include "geometry/build_subject.hpp"
+#include "io/centreline_reader.hpp"
 #include "io/deposition_output.hpp"
 #include "io/deposition_vtk.hpp"
 #include "io/report.hpp"
@@ -160,7 +162,11 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   // Stage 2: airway tree.
   sw = Stopwatch();
   tree::TreeStats tstats;
-  const auto airways = tree::build_tree(subject, cfg.tree, cfg.run.seed, &tstats);
+  std::optional<tree::CentralAirways> imported;
+  tree::CentrelineImportReport import_report;
+  if (!cfg.tree.central_airways.empty()) imported = read_central_airways(cfg.tree, &import_report);
+  const auto airways = tree::build_tree(subject, cfg.tree, cfg.run.seed, &tstats, imported ? &*imported : nullptr,
+                                        imported ? &import_report : nullptr);
   timings["tree"] = sw.seconds();
   manifest["tree"] = tree::tree_stats_json(airways, tstats, subject);
   if (root) {

@@ -92,6 +92,21 @@ void add_tree_keys(Schema& s) {
                             "Length of one coordinate unit of tree.central_airways (1: millimetres, 1000: metres); a "
                             "JSON file's own length_unit wins",
                             [](CaseConfig& c) -> double& { return c.tree.central_airways_unit; }));
+  s.keys.push_back(string_key(
+      "tree.airway_mask", "",
+      "Optional CT airway lumen segmentation on the subject's grid (.nii, .nii.gz, .nrrd, .mha, .mhd); its centreline "
+      "tree (TEASAR skeleton, Sato et al. 2000) becomes the central airways, cut where the lumen is under 1.5 voxels "
+      "in radius; empty: none; relative to the case file",
+      [](CaseConfig& c) -> std::string& { return c.tree.airway_mask; }));
+  s.keys.push_back(int_key("tree.airway_mask_label", 0, 2147483647, 0,
+                           "Lumen label in tree.airway_mask: 0 = every non-zero voxel (floating-point masks: > 0.5), "
+                           "else the voxels of this value",
+                           [](CaseConfig& c, std::int64_t v) { c.tree.airway_mask_label = v; }));
+  s.checks.push_back({"tree.airway_mask", [](const CaseConfig& c, std::vector<std::string>& p) {
+                        if (!c.tree.central_airways.empty() && !c.tree.airway_mask.empty())
+                          p.push_back("tree.central_airways and tree.airway_mask are both set: give one source of "
+                                      "central airways, not both");
+                      }});
   s.checks.push_back(
       {"tree.right_main_diameter_mm", [](const CaseConfig& c, std::vector<std::string>& p) {
          if (c.tree.right_main_diameter > c.tree.trachea_diameter ||

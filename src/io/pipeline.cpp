@@ -21,6 +21,7 @@
 #include "flow/breathing.hpp"
 #include "flow/solve_flow.hpp"
 #include "geometry/build_subject.hpp"
+#include "io/airway_mask_input.hpp"
 #include "io/centreline_reader.hpp"
 #include "io/deposition_output.hpp"
 #include "io/deposition_vtk.hpp"
@@ -164,11 +165,18 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   tree::TreeStats tstats;
   std::optional<tree::CentralAirways> imported;
   tree::CentrelineImportReport import_report;
-  if (!cfg.tree.central_airways.empty()) imported = read_central_airways(cfg.tree, &import_report);
+  std::optional<tree::AirwayMaskReport> mask_report;
+  if (!cfg.tree.central_airways.empty()) {
+    imported = read_central_airways(cfg.tree, &import_report);
+  } else if (!cfg.tree.airway_mask.empty()) {
+    mask_report.emplace();
+    imported = read_airway_mask(cfg.tree, subject, &import_report, &*mask_report);
+  }
   const auto airways = tree::build_tree(subject, cfg.tree, cfg.run.seed, &tstats, imported ? &*imported : nullptr,
                                         imported ? &import_report : nullptr);
   timings["tree"] = sw.seconds();
   manifest["tree"] = tree::tree_stats_json(airways, tstats, subject);
+  if (mask_report) manifest["tree"]["central"]["airway_mask"] = mask_report->to_json();
   if (root) {
     write_file_atomic(out / "tree_stats.json", manifest["tree"].dump(2) + "\n");
     write_file_atomic(out / "tree_generations.csv", tree::tree_generations_csv(airways));

@@ -433,16 +433,18 @@ Vec3 principal_direction(const std::vector<Vec3>& pts, const Vec3& m) {
   return e;
 }
 
-/// The point nearest, in least squares, to lines (centre c_i, unit direction e_i), held near x0 by a
-/// small weight lambda: solves (lambda I + sum (I - e e^T)) x = lambda x0 + sum (I - e e^T) c. Lines that
-/// are (nearly) parallel leave x at x0's projection onto them instead of an ill-posed intersection.
-Vec3 nearest_point_to_lines(const std::vector<Vec3>& c, const std::vector<Vec3>& e, const Vec3& x0, double lambda) {
+/// The point nearest, in weighted least squares, to lines (centre c_i, unit direction e_i, weight w_i),
+/// held near x0 by a small weight lambda: solves (lambda I + sum w (I - e e^T)) x = lambda x0 +
+/// sum w (I - e e^T) c. Lines that are (nearly) parallel leave x at x0's projection onto them instead of
+/// an ill-posed intersection.
+Vec3 nearest_point_to_lines(const std::vector<Vec3>& c, const std::vector<Vec3>& e, const std::vector<double>& w,
+                            const Vec3& x0, double lambda) {
   double a[3][3] = {}, b[3] = {};
   for (int r = 0; r < 3; ++r) a[r][r] = lambda, b[r] = lambda * x0[r];
   for (std::size_t i = 0; i < c.size(); ++i)
     for (int r = 0; r < 3; ++r)
       for (int k = 0; k < 3; ++k) {
-        const double m = (r == k ? 1.0 : 0.0) - e[i][r] * e[i][k];
+        const double m = w[i] * ((r == k ? 1.0 : 0.0) - e[i][r] * e[i][k]);
         a[r][k] += m;
         b[r] += m * c[i][k];
       }
@@ -543,6 +545,10 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
   });
   std::vector<std::uint8_t> valid(n, 1);
   std::vector<std::int32_t> skel_id(n, -1);  // compact id -> skeleton point
+  // The skeleton point nearest each invalid voxel among those whose tube covers it: a new path that
+  // enters an existing tube joins the skeleton there instead of running beside it to the root.
+  std::vector<std::int32_t> owner(n, -1);
+  std::vector<double> owner_dist2(n, std::numeric_limits<double>::infinity());
   Skeleton s;
   auto add_point = [&](std::int32_t c) {
     skel_id[std::size_t(c)] = s.size();
@@ -570,28 +576,39 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
         for (int da = std::max(-ext[0], -bc[0]); da <= std::min(ext[0], box.size[0] - 1 - bc[0]); ++da) {
           if ((da * sp.x) * (da * sp.x) + yz > r * r) continue;
           const std::int32_t v = box.id[box.index(bc[0] + da, bc[1] + db, bc[2] + dc)];
-          if (v >= 0) valid[std::size_t(v)] = 0;
+          if (v < 0) continue;
+          valid[std::size_t(v)] = 0;
+          const double dist2 = (da * sp.x) * (da * sp.x) + yz;
+          if (dist2 < owner_dist2[std::size_t(v)]) owner_dist2[std::size_t(v)] = dist2, owner[std::size_t(v)] = skel_id[std::size_t(c)];
         }
       }
   };
   add_point(deepest);
   invalidate_around(deepest);
   std::vector<std::int32_t> path;
+  const double join2 = 4 * h_min * h_min;
   for (std::int32_t target : order) {
     if (!valid[std::size_t(target)]) continue;
     path.clear();
     std::int32_t v = target;
-    while (skel_id[std::size_t(v)] < 0) {
+    // Follow the penalised path until it comes within two voxels of an earlier path (inside that path's
+    // tube), so a child joins its parent where it reaches the parent's axis, and two paths never run
+    // side by side down one tube.
+    while (skel_id[std::size_t(v)] < 0 && (valid[std::size_t(v)] || owner_dist2[std::size_t(v)] > join2)) {
       path.push_back(v);
       v = pdrf_parent[std::size_t(v)];
       LD_ASSERT(v >= 0, "penalised path from voxel {} does not reach the root", target);
     }
+    const std::int32_t attach = skel_id[std::size_t(v)] >= 0 ? skel_id[std::size_t(v)] : owner[std::size_t(v)];
+    LD_ASSERT(attach >= 0, "invalid voxel {} has no skeleton point", v);
     // Add from the skeleton outwards so each point's neighbour toward the root already exists.
+    std::int32_t prev = attach;
     for (auto it = path.rbegin(); it != path.rend(); ++it) {
       add_point(*it);
-      const std::int32_t a = skel_id[std::size_t(*it)], b = skel_id[std::size_t(pdrf_parent[std::size_t(*it)])];
-      s.adjacent[std::size_t(a)].push_back(b);
-      s.adjacent[std::size_t(b)].push_back(a);
+      const std::int32_t a = skel_id[std::size_t(*it)];
+      s.adjacent[std::size_t(a)].push_back(prev);
+      s.adjacent[std::size_t(prev)].push_back(a);
+      prev = a;
     }
     for (std::int32_t c : path) invalidate_around(c);
   }
@@ -726,13 +743,7 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
   for (std::size_t ci = 0; ci < chains.size(); ++ci)
     outside[ci] = outside_ancestors(s, chains, ci), shape[ci] = chain_shape(s, chains, ci);
 
-  // 9. Branch points: a child's path joins its parent's where the penalised path leaves the child's
-  // lumen, which cuts the corner. Each branch point moves to the point nearest (least squares) to the
-  // axes of the parent and of the children next to it: lines fitted to the parent's points within
-  // 4 radii before the junction (beyond the junction's own radius) and to each child's points within
-  // 4 of its radii after it leaves the parent's lumen. Kept where that point is not within twice the
-  // junction's radius. Only points outside the lumen of the airways before count; a small pull
-  // toward the junction keeps the point defined when the axes are parallel.
+  // 9. Branch points (see the header): the point nearest the axes of the parent and children.
   for (std::size_t ci = 0; ci < chains.size(); ++ci) {
     const auto& c = chains[ci];
     if (c.children.size() < 2) continue;
@@ -740,13 +751,20 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
     const Vec3 pj = s.position[std::size_t(j)];
     const double rj = s.radius[std::size_t(j)];
     std::vector<Vec3> centre, direction;
+    std::vector<double> weight;
     auto add_line = [&](const std::vector<Vec3>& pts) {
       if (pts.size() < 2) return;
       Vec3 m;
       for (const auto& p : pts) m += p;
       m = m / double(pts.size());
       const Vec3 e = principal_direction(pts, m);
+      // Weight: the span of the points along the line, relative to the junction radius (a short fit
+      // has an uncertain direction).
+      double lo = 0, hi = 0;
+      for (const auto& p : pts) lo = std::min(lo, dot(p - m, e)), hi = std::max(hi, dot(p - m, e));
+      weight.push_back((hi - lo) / rj);
       if (norm(e) > 0) centre.push_back(m), direction.push_back(e);
+      else weight.pop_back();
     };
     std::vector<Vec3> pts;
     for (std::size_t i = c.nodes.size() - 1; i-- > 0 && outside[ci][i];) {
@@ -769,7 +787,7 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
       add_line(pts);
     }
     if (centre.empty()) continue;
-    const Vec3 x = nearest_point_to_lines(centre, direction, pj, 0.05);
+    const Vec3 x = nearest_point_to_lines(centre, direction, weight, pj, 0.05);
     if (norm(x - pj) <= 2 * rj) {
       s.position[std::size_t(j)] = x;
       ++rep.branch_points_moved;

@@ -3,41 +3,58 @@
 /// CentrelineGraph that takes the same import path as centreline files (central_airways_from_graph).
 /// The mask is read in src/geometry/image_io.cpp (read_binary_mask); this stage works on voxels only.
 ///
-/// Steps:
-///  1. Component: the largest 26-connected component of the lumen (ties: the one holding the first voxel
-///     in memory order).
+/// Steps (h = the smallest voxel edge; "lumen ball" of a point = the ball of its radius around it):
+///  1. Component: the largest 26-connected component of the lumen (ties: the first in memory order),
+///     cropped to its bounding box with a one-voxel margin. Voxels beyond the image count as lumen for
+///     distances: the image border is not a wall (a trachea cut by the field of view keeps its radius up
+///     to the border instead of ending flat, which would grow skeleton hooks). Masks whose largest edge is
+///     over anisotropy_limit x h are first resampled to isotropic voxels of edge h by shape-based
+///     interpolation (Raya & Udupa 1990, IEEE Trans Med Imaging 9:32): the signed distance to the lumen
+///     boundary is interpolated trilinearly, so a tube crossing thick slices is a tube, not a staircase.
 ///  2. Distance: d = exact Euclidean distance from each lumen voxel centre to the nearest non-lumen voxel
-///     centre (Maurer et al. 2003, distance_map.hpp); the component's bounding box gets a one-voxel margin
-///     of non-lumen, so a lumen cut by the image border ends flat there.
-///  3. Skeleton, TEASAR (Sato et al. 2000, Proc 8th Pacific Conf Computer Graphics and Applications, 281-289): from the deepest voxel
-///     (largest d), Dijkstra over the 26-neighbourhood on the plain path length (the distance-from-root
-///     field) and on a penalised length, step x (d_max / d)^penalty_exponent averaged over the step's two
-///     voxels (the penalised distance-from-root field: paths keep to the middle of the lumen). The valid
-///     voxel farthest from the root along the lumen is joined to the skeleton by its penalised shortest
-///     path; every voxel within invalidation_scale x d + invalidation_offset of each new path voxel is
-///     made invalid; repeat until no voxel is valid. The paths form a tree (one shortest-path tree).
-///  4. Radii: r = d - h/2 per skeleton point (h the smallest voxel edge): d reaches the nearest outside
-///     voxel centre, the lumen's digital boundary lies half a voxel before it.
-///  5. Trachea: among the skeleton's end points, the one whose end branch has the largest radius (the
-///     median of its points' radii); ends within 10 % of that radius tie and the most superior (LPS +z)
-///     wins. The tree is re-rooted there.
-///  6. Spurs: a terminal branch whose length beyond its parent's lumen (its length minus the radius at its
-///     branch point) is shorter than spur_radii of its own radii is removed; repeated until none is left
-///     (a branch point left with one child joins its two branches).
-///  7. Reliable depth: a branch is kept when its radius is at least cut_radius_voxels voxel edges (the
-///     geometric mean edge, cbrt of the voxel volume) and its parent is kept; smaller branches and
-///     everything below them are cut. A branch's radius is the median of the radii of its points that lie
-///     outside its parent's lumen (farther from the branch point than the radius there); the root
-///     branch uses all its points.
-///  8. Lungs (when a lobe image on the same grid is given): the largest component must have a voxel in a
-///     lobe (else InputError naming the file); a terminal branch is trimmed back to its last point inside
-///     a lobe, or removed when it has none (repeated), so every terminal of the result ends in the lungs.
-///  The graph holds the remaining skeleton points (their voxel centres, LPS metres, through the grid's
-///  direction) with their radii, one segment per skeleton link; a child branch's points inside its
-///  parent's lumen are left out (their radius measures the parent), its first point outside joins the
-///  branch point directly. root = the tracheal end.
-///  Anisotropic voxels: radii of airways running across thick slices are too large by up to half the
-///  slice spacing (the distance to the wall is measured to voxel centres).
+///     centre (Maurer, Qi & Raghavan 2003, IEEE Trans PAMI 25:265; distance_map.hpp).
+///  3. Skeleton, TEASAR (Sato, Bitter, Bender, Kaufman & Nakajima 2000, Proc 8th Pacific Conf Computer
+///     Graphics and Applications, 281-289): from the deepest voxel (largest d), Dijkstra over the
+///     26-neighbourhood on the plain path length (distance-from-root field) and on the penalised length
+///     step x (d_max / d)^penalty_exponent, averaged over the step's two voxels (penalised field: paths
+///     keep to the middle of the lumen). The valid voxel farthest from the root along the lumen is traced
+///     back along its penalised path until the path comes within two voxel edges of an earlier path (the
+///     earlier path's tube), where it joins that path's nearest point; every voxel within
+///     invalidation_scale x d + invalidation_offset x h of each new path point becomes invalid (its tube).
+///     Repeat until no voxel is valid. The paths form a tree.
+///  4. Radii: a point's radius is the largest d among its voxel and its 26 neighbours (the skeleton voxel
+///     lies up to half a voxel off the lumen's axis, which lowers d by as much; measured on voxelised
+///     cylinders: -1 to -6 % at 2.3-15 voxels of radius, where d of the skeleton voxel alone gave -3 to -20 %).
+///  5. Trachea: among the skeleton's end points, the one whose end branch (up to the first branch point)
+///     has the largest median radius; ends within 10 % of it tie and the most superior (LPS +z) wins.
+///     The tree is re-rooted there. A branch is a chain of points between branch points or ends.
+///  6. Spurs: a terminal branch whose length outside the lumen balls of its ancestors' points is under
+///     spur_radii of its own radii (or that has no point outside them) is removed; repeated until none is
+///     left (a branch point left with one child joins its two branches).
+///  7. Junctions: an inner branch with no point outside its ancestors' lumen balls is two branch points in
+///     one lumen: it is contracted, its children start from its branch point (a trifurcation or more).
+///  8. Reliable depth: a branch is kept when its radius is at least cut_radius_voxels voxel edges (the
+///     geometric mean edge of the mask, cbrt of its voxel volume) and its parent is kept; smaller branches
+///     and everything below them are cut. A branch's radius is the median radius of its points outside its
+///     ancestors' lumen balls (all its points when there is none); the root branch uses all its points.
+///  9. Lungs (when a lobe image on the mask's grid is given): the largest component must have a voxel in
+///     a lobe (else InputError naming the file); a terminal branch is trimmed back to its last point
+///     inside a lobe, or removed when it has none (repeated), so every terminal ends in the lungs.
+/// 10. Branch points: a child's penalised path reaches its parent's axis after cutting the corner, so
+///     each branch point moves to the point nearest, in weighted least squares, to the axes next to it:
+///     lines fitted (principal axis) to the parent's points within 4 of its radii before the junction
+///     (outside the junction's own lumen ball) and to each child's first points outside its ancestors'
+///     lumen balls (4 of its radii), each weighted by its span; a weak pull toward the junction keeps the
+///     point defined when the axes are parallel. Kept in place when that point is farther than twice
+///     the junction's radius.
+///  The graph holds the remaining points (voxel centres, LPS metres, through the grid's direction; branch
+///  points as moved) with their radii, one segment per link; a child branch's points inside its
+///  ancestors' lumen balls are left out (their radius measures the parent), its first point outside
+///  joins the branch point directly. root = the tracheal end.
+///  Measured (tests/tree/test_airway_mask.cpp): the central airway template of the synthetic adult (35
+///  airways, radii 1.4-9 mm) voxelised at 0.6 mm comes back with all 35 airways and 17 bifurcations,
+///  branch points within 1 voxel and radii within 6.6 %; at 0.6 x 0.6 x 1.8 mm, down to the cut radius,
+///  branch points within 1.3 mm, radii -20 % to -1 %.
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -51,10 +68,13 @@ namespace lungdose::tree {
 
 /// Parameters of the extraction (not case keys; the defaults are the documented method).
 struct AirwayMaskOptions {
-  /// Exponent p of the centring penalty (d_max / d)^p, in [1, 16].
+  /// Exponent p of the centring penalty (d_max / d)^p, in [1, 16]. 16: at 4 the path wandered off the
+  /// axis of wide tubes (radii 3-10 % low, branch points up to 11 voxels off before step 10).
   double penalty_exponent = 16;
   /// Invalidation radius around a skeleton point = invalidation_scale x d + invalidation_offset x h
-  /// (Sato et al. 2000's tube), scale in [1, 4], offset in voxel edges [0, 5].
+  /// (Sato et al. 2000's tube), scale in [1, 4], offset in voxel edges [0, 5]. 2: at 1.5 the staircase
+  /// of an oblique trachea in 3 mm slices (the QIN mask) left lumen 12-13 mm from an axis of radius
+  /// 7.5 mm valid, growing five spurs.
   double invalidation_scale = 2.0;
   double invalidation_offset = 1.0;
   /// A terminal branch is a spur when its length beyond its parent's lumen is under this many of its

@@ -39,6 +39,12 @@ void TreeOptions::validate() const {
   for (int l = 0; l < 5; ++l)
     if (segments[l] < 1 || segments[l] > 8)
       problems.push_back(fmt::format("tree.segments_{} = {} is outside [1, 8]", geometry::kLobeNames[l], segments[l]));
+  if (airway_mask_label < 0 || airway_mask_label > 2147483647)
+    problems.push_back(fmt::format("tree.airway_mask_label = {} is outside [0, 2147483647]", airway_mask_label));
+  if (!central_airways.empty() && !airway_mask.empty())
+    problems.push_back(fmt::format("tree.central_airways = \"{}\" and tree.airway_mask = \"{}\": give one source of "
+                                   "central airways, not both",
+                                   central_airways, airway_mask));
   if (right_main_diameter > trachea_diameter || left_main_diameter > trachea_diameter)
     problems.push_back(fmt::format(
         "tree.right_main_diameter_mm = {:g} / tree.left_main_diameter_mm = {:g}: a main bronchus may not be wider "

@@ -19,6 +19,7 @@
 ///    segments (LUL: apicoposterior, anterior, superior and inferior lingular; LLL: superior,
 ///    anteromedial basal, lateral basal, posterior basal).
 #include <array>
+#include <cstdint>
 #include <string>
 
 namespace lungdose::tree {
@@ -77,7 +78,14 @@ struct TreeOptions {
   /// Length of one coordinate unit of the centreline file [m] (1e-3: millimetres), in [1e-6, 10].
   /// A JSON file's own "length_unit" takes precedence.
   double central_airways_unit = 1e-3;
-  /// Directory a relative `central_airways` path resolves against (set by the case loader).
+  /// Optional CT airway lumen segmentation on the subject's grid (any format the label image reader
+  /// takes); its centrelines become the central airways (airway_mask.hpp). Empty = none. Exclusive with
+  /// central_airways.
+  std::string airway_mask;
+  /// Label of the lumen in airway_mask: 0 = every non-zero voxel (floating-point masks: > 0.5), else the
+  /// voxels of this value; in [0, 2^31 - 1].
+  std::int64_t airway_mask_label = 0;
+  /// Directory relative `central_airways` and `airway_mask` paths resolve against (set by the case loader).
   std::string case_dir;
 
   /// Throws InputError listing every invalid field as "tree.<key> = <value in key unit>: <reason>".

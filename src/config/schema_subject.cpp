@@ -54,6 +54,24 @@ void add_subject_keys(Schema& s) {
                              "Label value of the " + lobe + " in the label image (default: TotalSegmentator v2)",
                              [lobe](CaseConfig& c, std::int64_t v) { c.subject.label_map[lobe] = int(v); }));
   }
+  s.keys.push_back(choice_key(
+      "subject.label_scheme", {"values", "cip"}, "values",
+      "How the label image names the lobes: values = subject.label_map; cip = Chest Imaging Platform codes "
+      "(type*256 + region): lobe regions 4-8 -> RUL, RML, RLL, LUL, LLL, or lung thirds (height bands): right "
+      "upper/middle/lower third (12/13/14) -> RUL/RML/RLL, left upper and middle third (9, 10) -> LUL, left lower "
+      "third (11) -> LLL",
+      [](CaseConfig& c, int i) { c.subject.label_scheme = geometry::LabelScheme(i); }));
+  s.checks.push_back({"subject.label_scheme", [totalseg](const CaseConfig& c, std::vector<std::string>& p) {
+                        if (c.subject.label_scheme != geometry::LabelScheme::Cip) return;
+                        for (int i = 0; i < 5; ++i) {
+                          const std::string lobe(geometry::kLobeNames[i]);
+                          const auto it = c.subject.label_map.find(lobe);
+                          if (it != c.subject.label_map.end() && it->second != totalseg[i])
+                            p.push_back(fmt::format("subject.label_map.{} = {}: the label map applies to "
+                                                    "subject.label_scheme = \"values\" only (here \"cip\")",
+                                                    lobe, it->second));
+                        }
+                      }});
   for (int i = 0; i < 5; ++i) {
     const std::string lobe(geometry::kLobeNames[i]);
     s.keys.push_back(string_key("subject.surfaces." + lobe, "",

@@ -104,7 +104,7 @@ Subject build_subject(const SubjectOptions& opts) {
       break;
     case SubjectSource::LabelImage: {
       const auto path = resolve(opts.label_image, opts.case_dir);
-      s.image = read_label_image(path, opts.label_map);
+      s.image = opts.label_scheme == LabelScheme::Cip ? read_cip_label_image(path) : read_label_image(path, opts.label_map);
       s.sources.push_back(path);
       break;
     }

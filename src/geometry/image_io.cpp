@@ -5,6 +5,7 @@
 #include <itkImageFileWriter.h>
 #include <itkImageIOBase.h>
 #include <itkImageIOFactory.h>
+#include <spdlog/spdlog.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -326,6 +327,48 @@ void check_same_grid(const std::string& path, const ImageGeometry& g, const Imag
   for (int e = 0; e < 9; ++e)
     if (std::abs(g.direction[e] - grid.direction[e]) > 1e-3)
       throw InputError(fmt::format("{}: image direction (orientation) differs from the label grid's", path));
+}
+
+LabelImage read_cip_label_image(const std::string& path) {
+  LabelImage out;
+  auto io = open_image(path, out.geometry);
+  std::array<std::uint8_t, 256> lobe_of{};  // region -> lobe code (0: not a lobe)
+  std::array<bool, 256> third{};
+  for (const auto& r : kCipRegionLobes) lobe_of[r.region] = std::uint8_t(r.lobe), third[r.region] = r.third;
+  std::array<std::size_t, 5> count{};
+  std::size_t third_voxels = 0;
+  const std::size_t n = out.geometry.voxel_count();
+  out.labels.assign(n, 0);
+  {
+    auto img = read_pixels<std::int32_t>(path, io.GetPointer());
+    const std::int32_t* buf = img->GetBufferPointer();
+    for (std::size_t v = 0; v < n; ++v) {
+      if (buf[v] <= 0) continue;
+      const int region = buf[v] & 0xFF;  // value = type * 256 + region
+      const std::uint8_t lobe = lobe_of[std::size_t(region)];
+      if (!lobe) continue;
+      out.labels[v] = lobe;
+      ++count[lobe - 1];
+      third_voxels += third[std::size_t(region)] ? 1 : 0;
+    }
+  }
+  std::string missing;
+  for (int l = 0; l < kLobeCount; ++l) {
+    if (count[l]) continue;
+    std::string regions;
+    for (const auto& r : kCipRegionLobes)
+      if (lobe_index(r.lobe) == l) regions += fmt::format("{}{}", regions.empty() ? "" : " or ", r.region);
+    missing += fmt::format("{}{} (CIP region {})", missing.empty() ? "" : ", ", kLobeNames[l], regions);
+  }
+  if (!missing.empty())
+    throw InputError(fmt::format("{}: no voxels for lobe {} (subject.label_scheme = \"cip\": value = type * 256 + "
+                                 "region)",
+                                 path, missing));
+  if (third_voxels)
+    spdlog::warn("{}: CIP lung thirds (height bands, not lobes) stand for the lobes in {} voxels: right upper, "
+                 "middle, lower third -> RUL, RML, RLL; left upper and middle third -> LUL; left lower third -> LLL",
+                 path, third_voxels);
+  return out;
 }
 
 std::vector<float> read_scalar_image_on_grid(const std::string& path, const ImageGeometry& grid) {

@@ -5,12 +5,14 @@
 /// Default lobe labels: TotalSegmentator v2, task "total" (Wasserthal et al. 2023, Radiol Artif Intell
 /// 5:e230024): LUL 10, LLL 11, RUL 12, RML 13, RLL 14.
 /// Only this component's .cpp includes ITK headers.
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "geometry/label_image.hpp"
+#include "geometry/lobe.hpp"
 
 namespace lungdose::geometry {
 
@@ -25,6 +27,37 @@ std::map<std::string, int> default_label_map();
 /// gives two lobes the same value, or when a lobe's value is absent from the image (names lobe and value).
 /// @post labels.size() == geometry.voxel_count(); gas_fraction empty.
 LabelImage read_label_image(const std::string& path, const std::map<std::string, int>& label_map);
+/// Chest Imaging Platform label images (Applied Chest Imaging Laboratory, Brigham and Women's Hospital;
+/// ChestImagingPlatform, cipChestConventions.h): value = type * 256 + region, the low byte the
+/// ChestRegion. How regions become lobes (every type of a region counts: parenchyma, airway, vessel):
+///  - lobes: 4 RightSuperiorLobe -> RUL, 5 RightMiddleLobe -> RML, 6 RightInferiorLobe -> RLL,
+///    7 LeftSuperiorLobe -> LUL, 8 LeftInferiorLobe -> LLL;
+///  - thirds, height bands of each lung (not lobes; CIP's partial lung label maps): 12 RightUpperThird
+///    -> RUL, 13 RightMiddleThird -> RML, 14 RightLowerThird -> RLL, 9 LeftUpperThird and
+///    10 LeftMiddleThird -> LUL, 11 LeftLowerThird -> LLL (the left lung has two lobes: its upper two
+///    thirds stand for the upper lobe and lingula).
+/// Regions 0-3 and 15 and above (whole lung, left/right lung without lobes, mediastinum, ...) -> 0.
+struct CipRegionLobe {
+  int region;
+  Lobe lobe;
+  bool third;  ///< a height band standing in for the lobe
+};
+inline constexpr std::array<CipRegionLobe, 11> kCipRegionLobes{{{4, Lobe::RUL, false},
+                                                                 {5, Lobe::RML, false},
+                                                                 {6, Lobe::RLL, false},
+                                                                 {7, Lobe::LUL, false},
+                                                                 {8, Lobe::LLL, false},
+                                                                 {12, Lobe::RUL, true},
+                                                                 {13, Lobe::RML, true},
+                                                                 {14, Lobe::RLL, true},
+                                                                 {9, Lobe::LUL, true},
+                                                                 {10, Lobe::LUL, true},
+                                                                 {11, Lobe::LLL, true}}};
+
+/// Read a CIP label image and map its regions to lobe codes 1..5 by kCipRegionLobes. Warns (one line)
+/// when thirds stand in for lobes. Throws InputError as read_label_image does, and naming the lobe and
+/// its CIP regions when a lobe gets no voxel.
+LabelImage read_cip_label_image(const std::string& path);
 /// Read a scalar image (e.g. CT in HU, region mask) that must lie on `grid`: same size, origin within
 /// half the smallest voxel edge, spacing such that the extent differs by under half a voxel, direction
 /// cosines within 1e-3. Values as float. InputError names the file and the mismatching quantity.

@@ -9,6 +9,9 @@ namespace lungdose::geometry {
 
 enum class SubjectSource { Synthetic, LabelImage, Surfaces };
 enum class Posture { Upright, Supine };
+/// How the label image's values name the lobes: by subject.label_map (one value per lobe), or by the
+/// Chest Imaging Platform's region codes (image_io.hpp, kCipRegionLobes).
+enum class LabelScheme { Values, Cip };
 /// A built-in region mask (e.g. disease) for subjects without a mask file.
 enum class BuiltinRegion {
   None,
@@ -29,7 +32,8 @@ struct SubjectOptions {
   Posture posture = Posture::Upright;
   SyntheticOptions synthetic;
   std::string label_image;     ///< path of a lobe label image (.nii, .nii.gz, .nrrd, .seg.nrrd, .mha, .mhd)
-  std::map<std::string, int> label_map;   ///< lobe name -> label value in the image
+  std::map<std::string, int> label_map;   ///< lobe name -> label value in the image (LabelScheme::Values)
+  LabelScheme label_scheme = LabelScheme::Values;
   std::array<std::string, 5> lobe_surfaces;  ///< STL path per lobe (RUL..LLL)
   double surface_unit = 1e-3;  ///< length unit of STL coordinates [m] (1e-3: millimetres)
   double surface_voxel_size = 2e-3;  ///< voxel edge used to voxelise surfaces [m]

@@ -24,7 +24,8 @@
 ///     Repeat until no voxel is valid. The paths form a tree.
 ///  4. Radii: a point's radius is the largest d among its voxel and its 26 neighbours (the skeleton voxel
 ///     lies up to half a voxel off the lumen's axis, which lowers d by as much; measured on voxelised
-///     cylinders: -1 to -6 % at 2.3-15 voxels of radius, where d of the skeleton voxel alone gave -3 to -20 %).
+///     cylinders of 2.3-15 voxels radius: within 6.6 %, where d of the skeleton voxel alone gave up to 14 %
+///     too little).
 ///  5. Trachea: among the skeleton's end points, the one whose end branch (up to the first branch point)
 ///     has the largest median radius; ends within 10 % of it tie and the most superior (LPS +z) wins.
 ///     The tree is re-rooted there. A branch is a chain of points between branch points or ends.
@@ -69,7 +70,8 @@ namespace lungdose::tree {
 /// Parameters of the extraction (not case keys; the defaults are the documented method).
 struct AirwayMaskOptions {
   /// Exponent p of the centring penalty (d_max / d)^p, in [1, 16]. 16: at 4 the path wandered off the
-  /// axis of wide tubes (radii 3-10 % low, branch points up to 11 voxels off before step 10).
+  /// axis of wide tubes (on the voxelised template at 0.5 mm, before steps 4 and 10 existed: radii up to
+  /// 21 % low and branch points up to 11 voxels off, against 12 % and 6.5 voxels at 16).
   double penalty_exponent = 16;
   /// Invalidation radius around a skeleton point = invalidation_scale x d + invalidation_offset x h
   /// (Sato et al. 2000's tube), scale in [1, 4], offset in voxel edges [0, 5]. 2: at 1.5 the staircase

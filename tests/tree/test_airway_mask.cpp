@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "core/error.hpp"
@@ -249,8 +250,15 @@ TEST(AirwayMask, RealMasksGiveConnectedTreesWithPlausibleGenerations) {
       EXPECT_GE(b.radius, rep.cut_radius) << "nothing below the cut radius";
     }
     ASSERT_EQ(mains.size(), 2u);
-    // Generation medians against Weibel A for generations 0-3.
+    // Generation medians against Weibel A for generations 0-3 (the table is printed for the record).
     const auto j = rep.to_json();
+    std::printf("%s: %zu branches, %d bifurcations, cut radius %.2f mm\n  gen count median_r_mm mean_r_mm "
+                "weibel_A_r_mm\n",
+                c.file, rep.branches.size(), rep.bifurcations(), rep.cut_radius / kMillimetre);
+    for (const auto& gj : j["generations"])
+      std::printf("  %3d %5d %11.2f %9.2f %13.2f\n", gj["generation"].get<int>(), gj["count"].get<int>(),
+                  gj["median_radius_mm"].get<double>(), gj["mean_radius_mm"].get<double>(),
+                  0.5 * weibel_diameter(gj["generation"].get<int>()) / kMillimetre);
     for (int gen = 0; gen <= 3; ++gen) {
       const double r = j["generations"][gen]["median_radius_mm"].get<double>() * kMillimetre;
       EXPECT_NEAR(r / (0.5 * weibel_diameter(gen)), 1.0, 0.35) << "generation " << gen;

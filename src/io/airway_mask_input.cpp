@@ -23,10 +23,11 @@ tree::CentralAirways read_airway_mask(const tree::TreeOptions& opts, const geome
   tree::AirwayMaskReport rep;
   const auto graph = tree::airway_mask_centrelines(lumen, grid, path, &subject.image, {}, &rep);
   auto airways = tree::central_airways_from_graph(graph, 1.5, import_report);
-  spdlog::info("airway mask {}: {} branches, {} bifurcations, generations 0-{}, cut below {:.2f} mm radius "
-               "({} branches cut, {} spurs removed)",
-               path, rep.branches.size(), rep.bifurcations(), rep.max_generation(),
-               rep.cut_radius / units::kMillimetre, rep.branches_cut, rep.spurs_removed);
+  spdlog::info(
+      "airway mask {}: {} branches, {} bifurcations, generations 0-{}, cut below {:.2f} mm radius "
+      "({} branches cut, {} spurs removed)",
+      path, rep.branches.size(), rep.bifurcations(), rep.max_generation(), rep.cut_radius / units::kMillimetre,
+      rep.branches_cut, rep.spurs_removed);
   if (mask_report) *mask_report = std::move(rep);
   return airways;
 }

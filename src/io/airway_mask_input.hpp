@@ -16,7 +16,6 @@ namespace lungdose::io {
 ///         subject's (size, origin, spacing or direction), no lumen voxel, a largest component with no
 ///         voxel in the lungs, or an extracted tree that the import rejects.
 tree::CentralAirways read_airway_mask(const tree::TreeOptions& opts, const geometry::Subject& subject,
-                                      tree::CentrelineImportReport* import_report,
-                                      tree::AirwayMaskReport* mask_report);
+                                      tree::CentrelineImportReport* import_report, tree::AirwayMaskReport* mask_report);
 
 }  // namespace lungdose::io

@@ -185,7 +185,8 @@ WorkGrid crop(const std::vector<std::size_t>& voxels, const geometry::ImageGeome
 WorkGrid resample_isotropic(const WorkGrid& w, double h, const geometry::ImageGeometry& image) {
   const auto& g = w.geometry;
   std::vector<std::uint8_t> inside(g.voxel_count()), outside(g.voxel_count());
-  for (std::size_t v = 0; v < inside.size(); ++v) inside[v] = (w.lumen[v] || w.beyond[v]) ? 1 : 0, outside[v] = 1 - inside[v];
+  for (std::size_t v = 0; v < inside.size(); ++v)
+    inside[v] = (w.lumen[v] || w.beyond[v]) ? 1 : 0, outside[v] = 1 - inside[v];
   const auto d_out = distance_to_outside(inside, g.size, g.spacing);
   const auto d_in = distance_to_outside(outside, g.size, g.spacing);
   std::vector<float> phi(inside.size());
@@ -212,13 +213,17 @@ WorkGrid resample_isotropic(const WorkGrid& w, double h, const geometry::ImageGe
         double value = 0;
         for (int c = 0; c < 8; ++c) {
           const int a = i0[0] + (c & 1), b = i0[1] + ((c >> 1) & 1), e = i0[2] + ((c >> 2) & 1);
-          const double wgt = ((c & 1) ? f[0] : 1 - f[0]) * (((c >> 1) & 1) ? f[1] : 1 - f[1]) *
-                             (((c >> 2) & 1) ? f[2] : 1 - f[2]);
-          if (wgt > 0) value += wgt * phi[g.index(std::min(a, g.size[0] - 1), std::min(b, g.size[1] - 1), std::min(e, g.size[2] - 1))];
+          const double wgt =
+              ((c & 1) ? f[0] : 1 - f[0]) * (((c >> 1) & 1) ? f[1] : 1 - f[1]) * (((c >> 2) & 1) ? f[2] : 1 - f[2]);
+          if (wgt > 0)
+            value +=
+                wgt * phi[g.index(std::min(a, g.size[0] - 1), std::min(b, g.size[1] - 1), std::min(e, g.size[2] - 1))];
         }
         const std::size_t v = r.index(i, j, k);
-        if (beyond_image(image, r.position(i, j, k))) out.beyond[v] = 1;
-        else if (value < 0) out.lumen[v] = 1;
+        if (beyond_image(image, r.position(i, j, k)))
+          out.beyond[v] = 1;
+        else if (value < 0)
+          out.lumen[v] = 1;
       }
   return out;
 }
@@ -228,8 +233,8 @@ WorkGrid resample_isotropic(const WorkGrid& w, double h, const geometry::ImageGe
 struct Box {
   geometry::ImageGeometry geometry;
   std::array<int, 3> size{};
-  std::vector<std::int32_t> id;       ///< per grid voxel: compact id or -1
-  std::vector<std::size_t> box_of;    ///< per compact id: grid voxel
+  std::vector<std::int32_t> id;     ///< per grid voxel: compact id or -1
+  std::vector<std::size_t> box_of;  ///< per compact id: grid voxel
   std::size_t index(int a, int b, int c) const { return geometry.index(a, b, c); }
   std::array<int, 3> coords(std::size_t v) const { return coords_of(v, size); }
 };
@@ -257,8 +262,8 @@ Neighbours neighbours(const Box& box, const Vec3& spacing) {
     for (int dj = -1; dj <= 1; ++dj)
       for (int di = -1; di <= 1; ++di) {
         if (!di && !dj && !dk) continue;
-        nb.offset[n] = std::ptrdiff_t(di) + std::ptrdiff_t(dj) * box.size[0] +
-                       std::ptrdiff_t(dk) * box.size[0] * box.size[1];
+        nb.offset[n] =
+            std::ptrdiff_t(di) + std::ptrdiff_t(dj) * box.size[0] + std::ptrdiff_t(dk) * box.size[0] * box.size[1];
         nb.length[n] = std::sqrt(di * di * spacing.x * spacing.x + dj * dj * spacing.y * spacing.y +
                                  dk * dk * spacing.z * spacing.z);
         ++n;
@@ -299,10 +304,10 @@ void dijkstra(const Box& box, const Neighbours& nb, std::int32_t source,
 
 /// The skeleton as a tree of points (after TEASAR, re-rooted at the trachea).
 struct Skeleton {
-  std::vector<Vec3> position;             ///< [m]
-  std::vector<double> radius;             ///< [m]
+  std::vector<Vec3> position;  ///< [m]
+  std::vector<double> radius;  ///< [m]
   std::vector<std::vector<std::int32_t>> adjacent;
-  std::vector<std::int32_t> parent;       ///< towards the root, -1 at the root
+  std::vector<std::int32_t> parent;  ///< towards the root, -1 at the root
   std::vector<std::uint8_t> alive;
   std::int32_t root = -1;
 
@@ -323,7 +328,8 @@ struct Skeleton {
     for (std::size_t h = 0; h < queue.size(); ++h) {
       const std::int32_t p = queue[h];
       for (std::int32_t q : adjacent[std::size_t(p)])
-        if (alive[std::size_t(q)] && !seen[std::size_t(q)]) seen[std::size_t(q)] = 1, parent[std::size_t(q)] = p, queue.push_back(q);
+        if (alive[std::size_t(q)] && !seen[std::size_t(q)])
+          seen[std::size_t(q)] = 1, parent[std::size_t(q)] = p, queue.push_back(q);
     }
   }
 };
@@ -530,14 +536,16 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
   const Neighbours nb = neighbours(box, sp);
   std::vector<double> daf, pdrf;
   std::vector<std::int32_t> daf_parent, pdrf_parent;
-  dijkstra(box, nb, deepest, [](std::int32_t, std::int32_t, double len) { return len; }, daf, daf_parent);
+  dijkstra(
+      box, nb, deepest, [](std::int32_t, std::int32_t, double len) { return len; }, daf, daf_parent);
   std::vector<double> penalty(n);
   for (std::size_t c = 0; c < n; ++c) penalty[c] = std::pow(d_max / double(d[c]), opts.penalty_exponent);
-  dijkstra(box, nb, deepest,
-           [&](std::int32_t u, std::int32_t v, double len) {
-             return len * 0.5 * (penalty[std::size_t(u)] + penalty[std::size_t(v)]);
-           },
-           pdrf, pdrf_parent);
+  dijkstra(
+      box, nb, deepest,
+      [&](std::int32_t u, std::int32_t v, double len) {
+        return len * 0.5 * (penalty[std::size_t(u)] + penalty[std::size_t(v)]);
+      },
+      pdrf, pdrf_parent);
   std::vector<std::int32_t> order(n);
   for (std::size_t c = 0; c < n; ++c) order[c] = std::int32_t(c);
   std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
@@ -579,7 +587,8 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
           if (v < 0) continue;
           valid[std::size_t(v)] = 0;
           const double dist2 = (da * sp.x) * (da * sp.x) + yz;
-          if (dist2 < owner_dist2[std::size_t(v)]) owner_dist2[std::size_t(v)] = dist2, owner[std::size_t(v)] = skel_id[std::size_t(c)];
+          if (dist2 < owner_dist2[std::size_t(v)])
+            owner_dist2[std::size_t(v)] = dist2, owner[std::size_t(v)] = skel_id[std::size_t(c)];
         }
       }
   };
@@ -662,7 +671,7 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
     if (changed) s.orient(s.root);
   }
 
-  // 6b. Junctions: an inner branch with no point outside its ancestors' lumen is two branch points in one
+  // 7. Junctions: an inner branch with no point outside its ancestors' lumen is two branch points in one
   // lumen; it is contracted, its children start from its own branch point.
   for (bool changed = true; changed;) {
     changed = false;
@@ -687,7 +696,7 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
     if (changed) s.orient(s.root);
   }
 
-  // 7. Reliable depth.
+  // 8. Reliable depth.
   {
     const auto chains = chains_of(s);
     std::vector<std::uint8_t> keep(chains.size(), 0);
@@ -703,9 +712,11 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
     s.orient(s.root);
   }
 
-  // 8. Terminals inside the lungs.
+  // 9. Terminals inside the lungs.
   if (lungs) {
-    auto in_lungs = [&](std::int32_t p) { return geometry::is_lobe_label(lungs->label_at(s.position[std::size_t(p)])); };
+    auto in_lungs = [&](std::int32_t p) {
+      return geometry::is_lobe_label(lungs->label_at(s.position[std::size_t(p)]));
+    };
     for (bool changed = true; changed;) {
       changed = false;
       const auto chains = chains_of(s);
@@ -743,7 +754,7 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
   for (std::size_t ci = 0; ci < chains.size(); ++ci)
     outside[ci] = outside_ancestors(s, chains, ci), shape[ci] = chain_shape(s, chains, ci);
 
-  // 9. Branch points (see the header): the point nearest the axes of the parent and children.
+  // 10. Branch points (see the header): the point nearest the axes of the parent and children.
   for (std::size_t ci = 0; ci < chains.size(); ++ci) {
     const auto& c = chains[ci];
     if (c.children.size() < 2) continue;
@@ -763,8 +774,10 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
       double lo = 0, hi = 0;
       for (const auto& p : pts) lo = std::min(lo, dot(p - m, e)), hi = std::max(hi, dot(p - m, e));
       weight.push_back((hi - lo) / rj);
-      if (norm(e) > 0) centre.push_back(m), direction.push_back(e);
-      else weight.pop_back();
+      if (norm(e) > 0)
+        centre.push_back(m), direction.push_back(e);
+      else
+        weight.pop_back();
     };
     std::vector<Vec3> pts;
     for (std::size_t i = c.nodes.size() - 1; i-- > 0 && outside[ci][i];) {

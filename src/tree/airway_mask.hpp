@@ -98,11 +98,11 @@ struct AirwayMaskBranch {
   std::int32_t generation = 0;  ///< 0 = the trachea, +1 per branching
   Vec3 proximal, distal;        ///< [m], LPS: branch point (or tracheal end) and distal end
   double length = 0;            ///< along the skeleton [m]
-  double radius = 0;            ///< median radius of its points outside the parent's lumen [m]
+  double radius = 0;            ///< median radius of its points outside its ancestors' lumen balls [m]
   std::int32_t points = 0;      ///< skeleton points of the branch, its proximal branch point excluded
 };
 
-/// What the extraction found (tree_stats.json "airway_mask").
+/// What the extraction found (tree_stats.json central.airway_mask).
 struct AirwayMaskReport {
   std::string source;
   std::int64_t lumen_voxels = 0;      ///< non-zero voxels of the mask
@@ -111,16 +111,16 @@ struct AirwayMaskReport {
   std::int32_t skeleton_points = 0;   ///< TEASAR skeleton before pruning
   std::int32_t skeleton_ends = 0;
   std::int32_t spurs_removed = 0;
-  std::int32_t junctions_merged = 0;              ///< inner branches inside their parent's lumen, contracted
-  std::int32_t branch_points_moved = 0;          ///< step 9
-  std::int32_t branches_cut = 0;                 ///< branches (with their subtrees) below the cut radius
-  std::int32_t trimmed_outside_lungs = 0;        ///< terminal branches shortened to their last point in a lobe
-  std::int32_t removed_outside_lungs = 0;        ///< terminal branches with no point in a lobe
-  double voxel_edge = 0;                         ///< geometric mean voxel edge of the mask [m]
-  double resampled_voxel_edge = 0;               ///< isotropic edge the skeleton was found on [m], 0: not resampled
-  double cut_radius = 0;                         ///< [m]
-  double trachea_radius = 0;                     ///< [m]
-  std::vector<AirwayMaskBranch> branches;        ///< the result, parents before children
+  std::int32_t junctions_merged = 0;       ///< inner branches inside their parent's lumen, contracted
+  std::int32_t branch_points_moved = 0;    ///< step 10
+  std::int32_t branches_cut = 0;           ///< branches (with their subtrees) below the cut radius
+  std::int32_t trimmed_outside_lungs = 0;  ///< terminal branches shortened to their last point in a lobe
+  std::int32_t removed_outside_lungs = 0;  ///< terminal branches with no point in a lobe
+  double voxel_edge = 0;                   ///< geometric mean voxel edge of the mask [m]
+  double resampled_voxel_edge = 0;         ///< isotropic edge the skeleton was found on [m], 0: not resampled
+  double cut_radius = 0;                   ///< [m]
+  double trachea_radius = 0;               ///< [m]
+  std::vector<AirwayMaskBranch> branches;  ///< the result, parents before children
 
   std::int32_t bifurcations() const;  ///< branches with two or more children
   std::int32_t max_generation() const;
@@ -131,11 +131,12 @@ struct AirwayMaskReport {
 /// Extract the central airway centrelines of a lumen mask.
 /// @param lumen   1 = lumen, 0 = not, one per voxel of `grid` (ImageGeometry order)
 /// @param source  the mask's file name, for messages and CentrelineGraph::source ("airway mask <source>")
-/// @param lungs   optional lobe labels on the same grid (step 8); nullptr: no lung checks
+/// @param lungs   optional lobe labels on the same grid (step 9); nullptr: no lung checks
 /// @throws InputError naming `source` for an empty mask, a component with no voxel in the lungs, or no
 ///         branch left that ends inside the lungs.
 /// @post the graph is a tree rooted at `root`, every radius > 0, every terminal inside a lobe (when
-///       `lungs` is given). Deterministic (no threads, ties broken by voxel index).
+///       `lungs` is given). Deterministic: ITK's distance map runs on threads but is exact; the rest is
+///       serial, ties broken by voxel index.
 CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, const geometry::ImageGeometry& grid,
                                         const std::string& source, const geometry::LabelImage* lungs = nullptr,
                                         const AirwayMaskOptions& opts = {}, AirwayMaskReport* report = nullptr);

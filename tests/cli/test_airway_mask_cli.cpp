@@ -68,9 +68,9 @@ std::vector<std::uint8_t> airway_lumen(const ImageGeometry& g) {
     double r;
   };
   const Vec3 carina{50, 30, 90}, rh{30, 30, 80}, bi{28, 30, 68}, lh{70, 30, 80};
-  const std::vector<Tube> tubes{{{50, 30, 125}, carina, 6},   {carina, rh, 4.5},       {carina, lh, 4},
-                                {rh, {24, 30, 100}, 2.8},     {rh, bi, 3.5},           {bi, {18, 30, 76}, 2.5},
-                                {bi, {26, 30, 40}, 3},        {lh, {76, 30, 100}, 3},  {lh, {74, 30, 45}, 3}};
+  const std::vector<Tube> tubes{{{50, 30, 125}, carina, 6}, {carina, rh, 4.5},      {carina, lh, 4},
+                                {rh, {24, 30, 100}, 2.8},   {rh, bi, 3.5},          {bi, {18, 30, 76}, 2.5},
+                                {bi, {26, 30, 40}, 3},      {lh, {76, 30, 100}, 3}, {lh, {74, 30, 45}, 3}};
   std::vector<std::uint8_t> m(g.voxel_count(), 0);
   for (int k = 0; k < g.size[2]; ++k)
     for (int j = 0; j < g.size[1]; ++j)

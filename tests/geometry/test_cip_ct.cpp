@@ -61,7 +61,8 @@ TEST(CipLabels, MissingLobeRegionNamesTheLobeAndItsRegions) {
   ImageGeometry g;
   g.size = {6, 6, 6};
   std::vector<std::uint8_t> v(g.voxel_count(), 0);
-  for (std::size_t i = 0; i < v.size(); ++i) v[i] = std::uint8_t(std::array<int, 4>{12, 13, 14, 9}[i % 4]);  // no LLL (11)
+  for (std::size_t i = 0; i < v.size(); ++i)
+    v[i] = std::uint8_t(std::array<int, 4>{12, 13, 14, 9}[i % 4]);  // no LLL (11)
   const std::string path = dir + "/cip_no_lll.nrrd";
   write_label_image(path, g, v);
   try {

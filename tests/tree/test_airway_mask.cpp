@@ -252,9 +252,10 @@ TEST(AirwayMask, RealMasksGiveConnectedTreesWithPlausibleGenerations) {
     ASSERT_EQ(mains.size(), 2u);
     // Generation medians against Weibel A for generations 0-3 (the table is printed for the record).
     const auto j = rep.to_json();
-    std::printf("%s: %zu branches, %d bifurcations, cut radius %.2f mm\n  gen count median_r_mm mean_r_mm "
-                "weibel_A_r_mm\n",
-                c.file, rep.branches.size(), rep.bifurcations(), rep.cut_radius / kMillimetre);
+    std::printf(
+        "%s: %zu branches, %d bifurcations, cut radius %.2f mm\n  gen count median_r_mm mean_r_mm "
+        "weibel_A_r_mm\n",
+        c.file, rep.branches.size(), rep.bifurcations(), rep.cut_radius / kMillimetre);
     for (const auto& gj : j["generations"])
       std::printf("  %3d %5d %11.2f %9.2f %13.2f\n", gj["generation"].get<int>(), gj["count"].get<int>(),
                   gj["median_radius_mm"].get<double>(), gj["mean_radius_mm"].get<double>(),

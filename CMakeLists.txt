@@ -12,6 +12,7 @@ endif()
 option(LUNGDOSE_WITH_MPI "Build the distributed (MPI) engine when MPI is found" ON)
 option(LUNGDOSE_BUILD_TESTS "Build the tests" ON)
 option(LUNGDOSE_BUILD_BENCH "Build the benchmarks" ON)
+option(LUNGDOSE_WITH_PYTHON "Build the Python module (python/, pybind11) when Python 3 with NumPy and pybind11 are found" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
@@ -26,6 +27,22 @@ find_package(ITK REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONR
 include(${ITK_USE_FILE})
 if(LUNGDOSE_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
+endif()
+# The Python module links the stage libraries into a shared object, so they are compiled as PIC
+# (executables link them as before). Debian's interpreter is /usr/bin/python3 (scripts/setup passes it).
+set(LUNGDOSE_PYTHON OFF)
+if(LUNGDOSE_WITH_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter Development NumPy)
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(LUNGDOSE_PYTHON ON)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  else()
+    message(STATUS "lungdose: Python module not built (needs Python 3 with NumPy and pybind11: python3-dev, "
+                   "python3-numpy, pybind11-dev; choose the interpreter with -DPython3_EXECUTABLE=/usr/bin/python3)")
+  endif()
 endif()
 
 set(LUNGDOSE_WARNINGS -Wall -Wextra)
@@ -91,6 +108,10 @@ if(LUNGDOSE_BUILD_TESTS)
       gtest_discover_tests(test_${mod} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
     endif()
   endforeach()
+endif()
+
+if(LUNGDOSE_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(LUNGDOSE_BUILD_BENCH)

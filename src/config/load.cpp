@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <toml++/toml.h>
@@ -304,12 +305,33 @@ CaseConfig load_case(const std::string& path, const std::vector<std::string>& ov
 
 CaseConfig default_case() { return load_case_text("", "<default case>"); }
 
-std::string default_case_toml() {
+namespace {
+
+/// The value of key `k` as it appears in `as_written` (converted to the key's type).
+Value written_value(const KeySpec& k, const nlohmann::json& as_written) {
+  const nlohmann::json* node = &as_written;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = k.key.find('.', start);
+    const auto part = k.key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    LD_ASSERT(node->is_object() && node->contains(part), "key {} missing from the resolved case", k.key);
+    node = &(*node)[part];
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  switch (k.type) {
+    case KeyType::Real: return node->get<double>();
+    case KeyType::Integer: return node->get<std::int64_t>();
+    case KeyType::Boolean: return node->get<bool>();
+    case KeyType::String:
+    case KeyType::Choice: return node->get<std::string>();
+  }
+  return k.default_value;
+}
+
+std::string toml_text(const std::string& header, const std::function<Value(const KeySpec&)>& value_of) {
   const Schema& schema = case_schema();
-  std::string out =
-      "# lungdose case file: every key with its default value.\n"
-      "# Values are in the unit their key names; ranges are inclusive unless shown with ( ).\n"
-      "# Reference of every key: docs/config.md (`lungdose config --markdown`).\n";
+  std::string out = header;
   // Group keys by their table (all but the last component), tables in order of first appearance,
   // since TOML forbids reopening a table.
   std::vector<std::string> tables;
@@ -322,8 +344,51 @@ std::string default_case_toml() {
     for (const auto& k : schema.keys) {
       const auto dot = k.key.rfind('.');
       if (k.key.substr(0, dot) != table) continue;
-      out += fmt::format("# {} ({})\n{} = {}\n", k.doc, bounds_text(k), k.key.substr(dot + 1), value_text(k.default_value));
+      out += fmt::format("# {} ({})\n{} = {}\n", k.doc, bounds_text(k), k.key.substr(dot + 1), value_text(value_of(k)));
     }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string default_case_toml() {
+  return toml_text(
+      "# lungdose case file: every key with its default value.\n"
+      "# Values are in the unit their key names; ranges are inclusive unless shown with ( ).\n"
+      "# Reference of every key: docs/config.md (`lungdose config --markdown`).\n",
+      [](const KeySpec& k) { return k.default_value; });
+}
+
+std::string case_toml(const CaseConfig& cfg) {
+  return toml_text(
+      fmt::format("# lungdose case file: every key with its value (case \"{}\", from {}).\n"
+                  "# Values are in the unit their key names; ranges are inclusive unless shown with ( ).\n"
+                  "# Reference of every key: docs/config.md (`lungdose config --markdown`).\n",
+                  cfg.run.name, cfg.source_file.empty() ? "<default case>" : cfg.source_file),
+      [&cfg](const KeySpec& k) { return written_value(k, cfg.as_written); });
+}
+
+nlohmann::json schema_json() {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& k : case_schema().keys) {
+    auto bound = [&k](double x) {
+      if (std::isinf(x)) return nlohmann::json(nullptr);
+      return k.type == KeyType::Integer ? nlohmann::json(std::int64_t(x)) : nlohmann::json(x);
+    };
+    const bool numeric = k.type == KeyType::Real || k.type == KeyType::Integer;
+    out.push_back({{"key", k.key},
+                   {"section", k.key.substr(0, k.key.find('.'))},
+                   {"type", type_name(k.type)},
+                   {"unit", k.unit},
+                   {"min", numeric ? bound(k.min) : nlohmann::json(nullptr)},
+                   {"max", numeric ? bound(k.max) : nlohmann::json(nullptr)},
+                   {"min_exclusive", k.min_exclusive},
+                   {"max_exclusive", k.max_exclusive},
+                   {"choices", k.choices},
+                   {"default", value_json(k.default_value)},
+                   {"range", range_text(k)},
+                   {"doc", k.doc}});
   }
   return out;
 }

@@ -10,8 +10,17 @@ namespace lungdose::config {
 
 /// The embedded default case (reference case 4A on the synthetic adult) as TOML text, with comments.
 std::string default_case_toml();
+/// A resolved case as TOML text: every key with its value as written (after overrides), in the
+/// layout and with the comments of default_case_toml(). Loading it gives the same case; file paths
+/// are written as given, so relative ones still resolve against the original case file's folder.
+std::string case_toml(const CaseConfig& cfg);
 /// Reference of every key as Markdown (docs/config.md).
 std::string schema_markdown();
+/// Every key of the schema as a JSON array of {key, section, type ("number", "integer", "boolean",
+/// "string", "choice"), unit ("" when none), min, max (null when unbounded), min_exclusive,
+/// max_exclusive, choices ([] unless a choice), default (in the key's unit), range (as docs/config.md
+/// prints it), doc}, in schema order.
+nlohmann::json schema_json();
 
 /// Parse and validate TOML text. `file_name` names the source in messages; `overrides` are
 /// `KEY=VALUE` strings (--set), validated like the file. Throws InputError listing all problems.

@@ -8,20 +8,44 @@ namespace lungdose {
 
 namespace {
 std::atomic<bool> g_enabled{true};
-}
+struct ThreadSink {
+  std::shared_ptr<const Progress::Sink> sink;
+  std::int64_t interval_ms = 200;
+};
+thread_local ThreadSink t_sink;
+}  // namespace
 
 void Progress::set_enabled(bool enabled) { g_enabled = enabled; }
 
+void Progress::set_thread_sink(Sink sink, double interval_s) {
+  t_sink.sink = sink ? std::make_shared<const Sink>(std::move(sink)) : nullptr;
+  t_sink.interval_ms = std::int64_t(interval_s * 1000.0);
+}
+
 Progress::Progress(std::string label, std::uint64_t total)
     : label_(std::move(label)), total_(total), start_(std::chrono::steady_clock::now()),
-      active_(g_enabled && isatty(fileno(stderr))) {}
+      active_(g_enabled && isatty(fileno(stderr))), sink_(t_sink.sink), sink_interval_ms_(t_sink.interval_ms) {
+  if (sink_) (*sink_)(label_, 0, total_);
+}
 
 Progress::~Progress() { finish(); }
 
+void Progress::report(std::uint64_t done) {
+  // Skip rather than wait when another thread is in the sink: progress is advisory.
+  if (!sink_mutex_.try_lock()) return;
+  if (!sink_finished_) (*sink_)(label_, done, total_);
+  sink_mutex_.unlock();
+}
+
 void Progress::advance(std::uint64_t n) {
   const auto done = done_.fetch_add(n, std::memory_order_relaxed) + n;
-  if (!active_) return;
+  if (!active_ && !sink_) return;
   const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start_).count();
+  if (sink_) {
+    auto last = last_sink_ms_.load(std::memory_order_relaxed);
+    if (ms - last >= sink_interval_ms_ && last_sink_ms_.compare_exchange_strong(last, ms)) report(done);
+  }
+  if (!active_) return;
   if (ms < 1000) return;  // only stages longer than a second
   auto last = last_print_ms_.load(std::memory_order_relaxed);
   if (ms - last < 200) return;
@@ -39,6 +63,11 @@ void Progress::print(std::uint64_t done) {
 }
 
 void Progress::finish() {
+  if (sink_) {
+    const std::lock_guard lock(sink_mutex_);
+    if (!sink_finished_) (*sink_)(label_, done_.load(), total_);
+    sink_finished_ = true;
+  }
   if (active_ && printed_) {
     print(done_.load());
     std::fprintf(stderr, "\n");

@@ -1,8 +1,13 @@
 #pragma once
-/// A progress line on stderr for stages that take more than a second, only when stderr is a terminal.
+/// A progress line on stderr for stages that take more than a second, only when stderr is a terminal;
+/// and, when the thread that creates a Progress has a sink (e.g. the Python module's callback), reports
+/// to that sink as well.
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
 #include <string>
 
 namespace lungdose {
@@ -21,8 +26,16 @@ class Progress {
   /// Globally disable progress output (--quiet).
   static void set_enabled(bool enabled);
 
+  /// Receives (label, done, total) of a Progress. Called from whichever thread advances it (an OpenMP
+  /// worker, say), never by two threads at once for one Progress; must not throw.
+  using Sink = std::function<void(const std::string& label, std::uint64_t done, std::uint64_t total)>;
+  /// Progress objects created on the calling thread from now on report to `sink` (empty: none): once
+  /// when created (done = 0), then at most every `interval_s` seconds, and once from finish().
+  static void set_thread_sink(Sink sink, double interval_s = 0.2);
+
  private:
   void print(std::uint64_t done);
+  void report(std::uint64_t done);
   std::string label_;
   std::uint64_t total_;
   std::atomic<std::uint64_t> done_{0};
@@ -30,6 +43,11 @@ class Progress {
   std::chrono::steady_clock::time_point start_;
   bool active_;
   bool printed_ = false;
+  std::shared_ptr<const Sink> sink_;     ///< the creating thread's sink, or null
+  std::int64_t sink_interval_ms_ = 200;
+  std::atomic<std::int64_t> last_sink_ms_{0};
+  std::mutex sink_mutex_;                 ///< one sink call at a time
+  bool sink_finished_ = false;
 };
 
 }  // namespace lungdose

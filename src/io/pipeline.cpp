@@ -123,11 +123,43 @@ constexpr std::size_t kOutcomeBytes =
 
 }  // namespace
 
-nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const RunInfo& info) {
+std::uint64_t particle_seed(const config::CaseConfig& cfg) { return cfg.particles.seed ? cfg.particles.seed : cfg.run.seed; }
+
+aerosol::InhaledParticles inhaled_particles(const config::CaseConfig& cfg, const flow::FlowOptions& flow_options) {
+  return aerosol::make_particles(cfg.aerosol, cfg.particles.seeding_rate, breaths_of(flow_options), particle_seed(cfg),
+                                 cfg.particles.count);
+}
+
+nlohmann::json particles_summary(const aerosol::InhaledParticles& all, const particles::TrackReport& treport, int ranks) {
+  return {{"count", all.size()},
+          {"mouth_throat_count", all.mouth_throat_count()},
+          {"tracked", treport.tracked},
+          {"particle_steps", treport.particle_steps()},
+          {"steps_per_second", treport.steps_per_second},
+          {"bifurcation_model", treport.bifurcation_model},
+          {"step_cap_hits", treport.step_cap_hits},
+          {"ranks", ranks}};
+}
+
+std::string outcome_hash_hex(const particles::Outcomes& outcomes) { return fmt::format("{:016x}", outcome_hash(outcomes)); }
+
+nlohmann::json analysis_summary(const analysis::DepositionReport& dep, const particles::Outcomes& outcomes) {
+  nlohmann::json j = deposition_json(dep);
+  // Every regional fraction by its reference-data name (for studies and comparisons with measurements).
+  for (const auto& name : analysis::region_names()) {
+    const auto f = analysis::predicted_fraction(dep, name);
+    j["regions"][name] = f && std::isfinite(*f) ? nlohmann::json(*f) : nlohmann::json(nullptr);
+  }
+  j["outcome_hash"] = outcome_hash_hex(outcomes);
+  return j;
+}
+
+nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const RunInfo& info, RunResults* keep) {
   const bool split = info.split_particles && mpi::size() > 1;
-  const bool root = !split || mpi::is_root();  // the rank that writes files
+  const bool root = !split || mpi::is_root();  // the rank that holds the outcomes
+  const bool write = root && info.write_files;  // the rank that writes files
   const fs::path out(info.out_dir);
-  if (root) ensure_directory(out);
+  if (write) ensure_directory(out);
   nlohmann::json manifest;
   manifest["lungdose_version"] = LUNGDOSE_VERSION;
   manifest["command"] = info.command;
@@ -143,27 +175,29 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   auto finish = [&]() {
     timings["total"] = total.seconds();
     manifest["peak_memory_MB"] = peak_memory_mb();
-    if (root) write_file_atomic(out / "summary.json", manifest.dump(2) + "\n");
+    if (write) write_file_atomic(out / "summary.json", manifest.dump(2) + "\n");
     return manifest;
   };
 
-  // Stage 1: subject.
+  // Stage 1: subject. Stage results live in `res` (the caller's when it keeps them).
+  RunResults own;
+  RunResults& res = keep && last == LastStage::All ? *keep : own;
   Stopwatch sw;
-  const auto subject = geometry::build_subject(cfg.subject);
+  const geometry::Subject& subject = res.subject = geometry::build_subject(cfg.subject);
   timings["subject"] = sw.seconds();
   manifest["subject"] = subject_json(subject);
-  if (root) write_subject_outputs(info.out_dir, subject);
+  if (write) write_subject_outputs(info.out_dir, subject);
   spdlog::info("subject: {:.0f} mL of lung ({}) in {:.2f} s", manifest["subject"]["total_volume_mL"].get<double>(),
                cfg.as_written["subject"]["source"].get<std::string>(), timings["subject"].get<double>());
   if (last == LastStage::Subject) return finish();
 
   // Stage 2: airway tree.
   sw = Stopwatch();
-  tree::TreeStats tstats;
-  const auto airways = tree::build_tree(subject, cfg.tree, cfg.run.seed, &tstats);
+  tree::TreeStats& tstats = res.tree_stats;
+  const tree::AirwayTree& airways = res.tree = tree::build_tree(subject, cfg.tree, cfg.run.seed, &tstats);
   timings["tree"] = sw.seconds();
   manifest["tree"] = tree::tree_stats_json(airways, tstats, subject);
-  if (root) {
+  if (write) {
     write_file_atomic(out / "tree_stats.json", manifest["tree"].dump(2) + "\n");
     write_file_atomic(out / "tree_generations.csv", tree::tree_generations_csv(airways));
     write_file_atomic(out / "tree_orders.csv", tree::tree_orders_csv(airways));
@@ -172,7 +206,7 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
                timings["tree"].get<double>());
   const analysis::DepositionReport no_deposition;
   if (last == LastStage::Tree) {
-    if (root) {
+    if (write) {
       write_vtp((out / "tree.vtp").string(), tree_polydata(airways, no_deposition, nullptr));
       write_vtp((out / "clusters.vtp").string(), clusters_polydata(airways, no_deposition));
     }
@@ -181,12 +215,12 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
 
   // Stage 3: airflow.
   sw = Stopwatch();
-  flow::FlowReport freport;
-  const auto flow_opts = flow::load_flow_files(cfg.flow, airways.cluster_count());
-  const auto flow = flow::solve_flow(airways, subject, flow_opts, &freport);
+  flow::FlowReport& freport = res.flow_report;
+  const flow::FlowOptions& flow_opts = res.flow_options = flow::load_flow_files(cfg.flow, airways.cluster_count());
+  const flow::FlowSolution& flow = res.flow = flow::solve_flow(airways, subject, flow_opts, &freport);
   timings["flow"] = sw.seconds();
   manifest["flow"] = flow::flow_summary_json(flow, freport);
-  if (root) {
+  if (write) {
     write_file_atomic(out / "flow_summary.json", manifest["flow"].dump(2) + "\n");
     write_file_atomic(out / "flow.csv", flow::flow_csv(flow));
   }
@@ -194,7 +228,7 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
                manifest["flow"]["tidal_volume_mL"].get<double>(),
                manifest["flow"]["peak_trachea_pressure_cmH2O"].get<double>(), timings["flow"].get<double>());
   if (last == LastStage::Flow) {
-    if (root) {
+    if (write) {
       write_vtp((out / "tree.vtp").string(), tree_polydata(airways, no_deposition, &flow));
       write_vtp((out / "clusters.vtp").string(), clusters_polydata(airways, no_deposition, &flow));
     }
@@ -203,9 +237,8 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
 
   // Stage 4: aerosol.
   sw = Stopwatch();
-  const std::uint64_t pseed = cfg.particles.seed ? cfg.particles.seed : cfg.run.seed;
-  const auto breaths = breaths_of(flow_opts);
-  const auto all = aerosol::make_particles(cfg.aerosol, cfg.particles.seeding_rate, breaths, pseed, cfg.particles.count);
+  const std::uint64_t pseed = particle_seed(cfg);
+  const auto all = inhaled_particles(cfg, flow_opts);
   timings["aerosol"] = sw.seconds();
 
   // Stage 5: particles. With MPI, each rank tracks a contiguous block of particle ids; random streams
@@ -216,8 +249,8 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
                  mpi::size(), all.size());
   std::uint64_t begin = 0, end = all.size();
   mpi::block_range(all.size(), mpi::rank(), mpi::size(), begin, end);
-  particles::TrackReport treport;
-  particles::Outcomes outcomes;
+  particles::TrackReport& treport = res.track_report;
+  particles::Outcomes& outcomes = res.outcomes;
   if (!split) {
     outcomes = particles::track_particles(airways, flow, all, cfg.particles, subject.gravity, pseed, &treport);
   } else {
@@ -235,45 +268,34 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
     }
   }
   timings["particles"] = split ? mpi::max_all(sw.seconds()) : sw.seconds();
-  manifest["particles"] = {{"count", all.size()},
-                           {"mouth_throat_count", all.mouth_throat_count()},
-                           {"tracked", treport.tracked},
-                           {"particle_steps", treport.particle_steps()},
-                           {"steps_per_second", treport.steps_per_second},
-                           {"bifurcation_model", treport.bifurcation_model},
-                           {"step_cap_hits", treport.step_cap_hits},
-                           {"ranks", split ? mpi::size() : 1}};
+  manifest["particles"] = particles_summary(all, treport, split ? mpi::size() : 1);
   spdlog::info("particles: {} inhaled, {} past the mouth-throat, tracked in {:.2f} s", all.size(), treport.tracked,
                timings["particles"].get<double>());
   if (!root) return manifest;
 
   // Stage 6: analysis and outputs.
   sw = Stopwatch();
-  const auto dep = analysis::analyse_deposition(subject, airways, outcomes, cfg.analysis);
+  const analysis::DepositionReport& dep = res.deposition = analysis::analyse_deposition(subject, airways, outcomes, cfg.analysis);
   analysis::check_mass_balance(dep);
-  const auto spect = analysis::simulate_spect(subject, airways, outcomes, cfg.analysis);
-  auto dj = deposition_json(dep);
-  for (auto& [k, v] : dj.items()) manifest[k] = v;
-  // Every regional fraction by its reference-data name (for studies and comparisons with measurements).
-  for (const auto& name : analysis::region_names()) {
-    const auto f = analysis::predicted_fraction(dep, name);
-    manifest["regions"][name] = f && std::isfinite(*f) ? nlohmann::json(*f) : nlohmann::json(nullptr);
+  const auto analysis_sections = analysis_summary(dep, outcomes);
+  for (const auto& [k, v] : analysis_sections.items()) manifest[k] = v;
+  if (write) {
+    const auto spect = analysis::simulate_spect(subject, airways, outcomes, cfg.analysis);
+    write_deposition_tables(out, dep, airways);
+    write_deposition_vtk(out, airways, dep, outcomes, &flow);
+    write_spect_images(out, spect);
+    // Trajectories are recorded on the rank that tracked the particle; written for single-process runs.
+    if (outcomes.trajectories.size() > 0) write_trajectories(out / "trajectories.vtp", outcomes.trajectories);
+    ReportInputs rin;
+    rin.case_info = {{"name", cfg.run.name}, {"source_file", cfg.source_file}, {"seed", cfg.run.seed},
+                     {"version", LUNGDOSE_VERSION}, {"threads", info.threads}, {"timings_s", timings},
+                     {"config", cfg.as_written}};
+    rin.subject = &subject;
+    rin.tree = &airways;
+    rin.flow = &flow;
+    rin.deposition = &dep;
+    write_report((out / "report.html").string(), report_data(rin));
   }
-  manifest["outcome_hash"] = fmt::format("{:016x}", outcome_hash(outcomes));
-  write_deposition_tables(out, dep, airways);
-  write_deposition_vtk(out, airways, dep, outcomes, &flow);
-  write_spect_images(out, spect);
-  // Trajectories are recorded on the rank that tracked the particle; written for single-process runs.
-  if (outcomes.trajectories.size() > 0) write_trajectories(out / "trajectories.vtp", outcomes.trajectories);
-  ReportInputs rin;
-  rin.case_info = {{"name", cfg.run.name}, {"source_file", cfg.source_file}, {"seed", cfg.run.seed},
-                   {"version", LUNGDOSE_VERSION}, {"threads", info.threads}, {"timings_s", timings},
-                   {"config", cfg.as_written}};
-  rin.subject = &subject;
-  rin.tree = &airways;
-  rin.flow = &flow;
-  rin.deposition = &dep;
-  write_report((out / "report.html").string(), report_data(rin));
   timings["analysis"] = sw.seconds();
   if (!info.quiet) std::fputs(terminal_summary(dep).c_str(), stdout);
   return finish();

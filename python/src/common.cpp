@@ -1,0 +1,290 @@
+#include "common.hpp"
+
+#include <fmt/format.h>
+
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <type_traits>
+
+#include "config/load.hpp"
+#include "core/error.hpp"
+#include "core/parallel.hpp"
+#include "core/progress.hpp"
+
+namespace lungdose::python {
+
+// ---------------------------------------------------------------------------------------------------
+// Case
+
+config::CaseConfig CaseObject::load(const std::vector<std::pair<std::string, std::string>>& ov) const {
+  std::vector<std::string> sets;
+  sets.reserve(ov.size());
+  for (const auto& [k, v] : ov) sets.push_back(k + "=" + v);
+  return from_text ? config::load_case_text(text, text_name, sets) : config::load_case(path, sets);
+}
+
+std::vector<std::string> CaseObject::override_strings() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : overrides) out.push_back(k + "=" + v);
+  return out;
+}
+
+const std::vector<std::vector<std::string>>& stage_sections() {
+  // Which case sections feed which stage (config/schema_<section>.cpp, the options structs of
+  // case_config.hpp): the subject options; the tree options and the master seed (tree growth);
+  // breathing and flow options (solve_flow); the aerosol and particle options (make_particles,
+  // track_particles, which also use run.seed through particle_seed).
+  static const std::vector<std::vector<std::string>> s = {
+      {"subject"}, {"tree", "run.seed"}, {"breathing", "flow"}, {"aerosol", "particles"}};
+  return s;
+}
+
+const std::vector<std::string>& free_sections() {
+  static const std::vector<std::string> s = {"analysis", "run.name"};
+  return s;
+}
+
+const nlohmann::json* find_dotted(const nlohmann::json& root, const std::string& dotted) {
+  const nlohmann::json* node = &root;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = dotted.find('.', start);
+    const auto part = dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!node->is_object() || !node->contains(part)) return nullptr;
+    node = &(*node)[part];
+    if (dot == std::string::npos) return node;
+    start = dot + 1;
+  }
+}
+
+namespace {
+
+void flatten(const nlohmann::json& j, const std::string& prefix, std::map<std::string, nlohmann::json>& out) {
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) flatten(v, prefix.empty() ? k : prefix + "." + k, out);
+  } else {
+    out[prefix] = j;
+  }
+}
+
+}  // namespace
+
+nlohmann::json stage_inputs(const config::CaseConfig& cfg, Stage stage) {
+  nlohmann::json j = nlohmann::json::object();
+  j["case folder"] = cfg.subject.case_dir;
+  for (int s = 0; s <= int(stage); ++s)
+    for (const auto& section : stage_sections()[std::size_t(s)]) {
+      const auto* node = find_dotted(cfg.as_written, section);
+      LD_ASSERT(node, "case section {} missing from the resolved case", section);
+      j[section] = *node;
+    }
+  return j;
+}
+
+void check_inputs(const char* function, const char* argument, const nlohmann::json& recorded,
+                  const config::CaseConfig& cfg, Stage stage, const char* remedy) {
+  const auto now = stage_inputs(cfg, stage);
+  if (now == recorded) return;
+  std::map<std::string, nlohmann::json> a, b;
+  flatten(now, "", a);
+  flatten(recorded, "", b);
+  std::vector<std::string> diffs;
+  for (const auto& [k, v] : a) {
+    const auto it = b.find(k);
+    if (it == b.end() || it->second != v)
+      diffs.push_back(fmt::format("{} = {} here, {} for `{}`", k, v.dump(), it == b.end() ? "unset" : it->second.dump(), argument));
+  }
+  for (const auto& [k, v] : b)
+    if (!a.count(k)) diffs.push_back(fmt::format("{} unset here, {} for `{}`", k, v.dump(), argument));
+  std::string msg = fmt::format("{}: `{}` was computed for another case ({} key{} differ{}):", function, argument,
+                                diffs.size(), diffs.size() == 1 ? "" : "s", diffs.size() == 1 ? "s" : "");
+  const std::size_t shown = std::min<std::size_t>(diffs.size(), 5);
+  for (std::size_t i = 0; i < shown; ++i) msg += "\n  " + diffs[i];
+  if (shown < diffs.size()) msg += fmt::format("\n  ... and {} more", diffs.size() - shown);
+  msg += fmt::format("\n{}", remedy);
+  throw InputError(msg);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Views
+
+static_assert(std::is_standard_layout_v<Vec3> && sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be 3 packed doubles");
+static_assert(sizeof(particles::Fate) == sizeof(std::uint8_t));
+static_assert(std::is_standard_layout_v<analysis::Tally>);
+
+py::array view(const std::vector<Vec3>& v, py::handle owner) {
+  return view<double>(reinterpret_cast<const double*>(v.data()), {py::ssize_t(v.size()), 3},
+                      {py::ssize_t(sizeof(Vec3)), py::ssize_t(sizeof(double))}, owner);
+}
+
+py::array view(const std::vector<particles::Fate>& v, py::handle owner) {
+  return view<std::uint8_t>(reinterpret_cast<const std::uint8_t*>(v.data()), {py::ssize_t(v.size())}, {1}, owner);
+}
+
+py::array tally_view(const analysis::Tally* data, std::size_t n, int field, py::handle owner) {
+  const auto* base = reinterpret_cast<const char*>(data);
+  const py::ssize_t stride = sizeof(analysis::Tally);
+  if (field == 0)
+    return view<double>(reinterpret_cast<const double*>(base + offsetof(analysis::Tally, mass)), {py::ssize_t(n)},
+                        {stride}, owner);
+  return view<std::int64_t>(reinterpret_cast<const std::int64_t*>(base + offsetof(analysis::Tally, count)),
+                            {py::ssize_t(n)}, {stride}, owner);
+}
+
+py::object to_python(const nlohmann::json& j) {
+  switch (j.type()) {
+    case nlohmann::json::value_t::null: return py::none();
+    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
+    case nlohmann::json::value_t::number_integer: return py::int_(j.get<std::int64_t>());
+    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<std::uint64_t>());
+    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
+    case nlohmann::json::value_t::string: return py::str(j.get_ref<const std::string&>());
+    case nlohmann::json::value_t::array: {
+      py::list l;
+      for (const auto& v : j) l.append(to_python(v));
+      return l;
+    }
+    case nlohmann::json::value_t::object: {
+      py::dict d;
+      for (const auto& [k, v] : j.items()) d[py::str(k)] = to_python(v);
+      return d;
+    }
+    default: return py::none();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Array arguments
+
+namespace {
+
+std::string shape_text(const std::vector<py::ssize_t>& shape) {
+  std::string s = "(";
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    s += shape[i] < 0 ? std::string("n") : std::to_string(shape[i]);
+    if (shape.size() == 1 || i + 1 < shape.size()) s += shape.size() == 1 ? "," : ", ";
+  }
+  return s + ")";
+}
+
+/// numpy array of `value` with dtype T and the wanted shape, or TypeError.
+template <class T>
+py::array_t<T, py::array::c_style> checked(py::handle value, const char* function, const char* argument,
+                                          const std::vector<py::ssize_t>& shape) {
+  const py::module_ np = py::module_::import("numpy");
+  const py::dtype want = py::dtype::of<T>();
+  const std::string want_text = fmt::format("a {} array of shape {}", py::str(want.attr("name")).cast<std::string>(), shape_text(shape));
+  py::object arr;
+  try {
+    arr = np.attr("asarray")(value);
+  } catch (py::error_already_set&) {
+    throw py::type_error(fmt::format("{}: argument `{}` must be {}; got {}", function, argument, want_text,
+                                     Py_TYPE(value.ptr())->tp_name));
+  }
+  const auto got_dtype = py::str(arr.attr("dtype")).cast<std::string>();
+  const auto got_shape = arr.attr("shape").cast<std::vector<py::ssize_t>>();
+  bool ok = np.attr("can_cast")(arr.attr("dtype"), want, "safe").cast<bool>() && got_shape.size() == shape.size();
+  for (std::size_t i = 0; ok && i < shape.size(); ++i) ok = shape[i] < 0 || shape[i] == got_shape[i];
+  if (!ok)
+    throw py::type_error(fmt::format("{}: argument `{}` must be {}; got {} of shape {}", function, argument, want_text,
+                                     got_dtype, shape_text(got_shape)));
+  return py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(arr);
+}
+
+}  // namespace
+
+template <class T>
+std::vector<T> take_array(py::handle value, const char* function, const char* argument, std::vector<py::ssize_t> shape) {
+  if (shape.empty()) shape = {-1};
+  const auto a = checked<T>(value, function, argument, shape);
+  return std::vector<T>(a.data(), a.data() + a.size());
+}
+
+template std::vector<double> take_array<double>(py::handle, const char*, const char*, std::vector<py::ssize_t>);
+template std::vector<float> take_array<float>(py::handle, const char*, const char*, std::vector<py::ssize_t>);
+template std::vector<std::int64_t> take_array<std::int64_t>(py::handle, const char*, const char*, std::vector<py::ssize_t>);
+template std::vector<std::int32_t> take_array<std::int32_t>(py::handle, const char*, const char*, std::vector<py::ssize_t>);
+template std::vector<std::int16_t> take_array<std::int16_t>(py::handle, const char*, const char*, std::vector<py::ssize_t>);
+template std::vector<std::int8_t> take_array<std::int8_t>(py::handle, const char*, const char*, std::vector<py::ssize_t>);
+template std::vector<std::uint8_t> take_array<std::uint8_t>(py::handle, const char*, const char*, std::vector<py::ssize_t>);
+
+std::vector<Vec3> take_points(py::handle value, const char* function, const char* argument) {
+  const auto a = checked<double>(value, function, argument, {-1, 3});
+  std::vector<Vec3> out(std::size_t(a.shape(0)));
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = {a.data()[3 * i], a.data()[3 * i + 1], a.data()[3 * i + 2]};
+  return out;
+}
+
+void check_lengths(const char* function, const std::vector<std::pair<const char*, std::size_t>>& lengths) {
+  for (const auto& [name, n] : lengths)
+    if (n != lengths.front().second)
+      throw py::type_error(fmt::format("{}: argument `{}` has {} entries, `{}` has {}; they must have the same length",
+                                       function, name, n, lengths.front().first, lengths.front().second));
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Threads and progress
+
+ThreadScope::ThreadScope(int threads) : saved_(thread_count()) {
+  LD_CHECK_INPUT(threads >= 0, "threads = {}: must be >= 0 (0 = the default: all cores or OMP_NUM_THREADS)", threads);
+  set_thread_count(threads);
+}
+
+ThreadScope::~ThreadScope() { set_thread_count(saved_); }
+
+// Touched only with the GIL held (which serialises the calls; no other lock, since a callback may
+// release the GIL itself).
+struct ProgressScope::State {
+  py::object callback;
+  bool failed = false;
+  std::optional<py::error_already_set> error;
+};
+
+ProgressScope::ProgressScope(py::object callback, double interval_s) {
+  if (callback.is_none()) return;
+  if (!PyCallable_Check(callback.ptr()))
+    throw py::type_error("progress: must be a callable progress(stage: str, done: int, total: int) or None");
+  state_ = std::make_shared<State>();
+  state_->callback = std::move(callback);
+  auto state = state_;
+  Progress::set_thread_sink(
+      [state](const std::string& label, std::uint64_t done, std::uint64_t total) {
+        py::gil_scoped_acquire gil;
+        if (state->failed) return;
+        try {
+          state->callback(label, done, total);
+        } catch (py::error_already_set& e) {
+          state->failed = true;
+          state->error.emplace(std::move(e));
+        }
+      },
+      interval_s);
+}
+
+ProgressScope::~ProgressScope() {
+  if (!state_) return;
+  Progress::set_thread_sink({});
+  state_->error.reset();  // the GIL is held here (run_stage re-acquired it)
+}
+
+void ProgressScope::report(const std::string& label, std::uint64_t done, std::uint64_t total) {
+  if (!state_) return;
+  py::gil_scoped_acquire gil;
+  if (state_->failed) return;
+  try {
+    state_->callback(label, done, total);
+  } catch (py::error_already_set& e) {
+    state_->failed = true;
+    state_->error.emplace(std::move(e));
+  }
+}
+
+void ProgressScope::rethrow() {
+  if (!state_ || !state_->error) return;
+  py::error_already_set e = std::move(*state_->error);
+  state_->error.reset();
+  throw e;
+}
+
+}  // namespace lungdose::python

@@ -83,6 +83,7 @@ file(GLOB app_srcs CONFIGURE_DEPENDS apps/lungdose/*.cpp)
 add_executable(lungdose ${app_srcs})
 target_link_libraries(lungdose PRIVATE lungdose_io CLI11::CLI11)
 target_compile_options(lungdose PRIVATE ${LUNGDOSE_WARNINGS})
+install(TARGETS lungdose RUNTIME DESTINATION bin)
 
 if(LUNGDOSE_BUILD_TESTS)
   enable_testing()

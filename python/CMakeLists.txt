@@ -7,6 +7,7 @@ file(GLOB ld_py_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 pybind11_add_module(_lungdose ${ld_py_srcs})
 target_link_libraries(_lungdose PRIVATE lungdose_io)
 target_compile_options(_lungdose PRIVATE ${LUNGDOSE_WARNINGS})
+target_compile_definitions(_lungdose PRIVATE PYBIND11_DETAILED_ERROR_MESSAGES)
 set_target_properties(_lungdose PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${LUNGDOSE_PYTHON_PACKAGE_DIR})
 
 # Pure-Python parts, copied at configure time (an edit re-runs the configure step).
@@ -34,6 +35,14 @@ if(LUNGDOSE_BUILD_TESTS)
   add_test(NAME python_tests
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${LUNGDOSE_SOURCE_DIR}/tests/python)
   set_tests_properties(python_tests PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;LUNGDOSE_BINARY=$<TARGET_FILE:lungdose>;MPLBACKEND=Agg;OMP_NUM_THREADS=2"
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;LUNGDOSE_BINARY=$<TARGET_FILE:lungdose>;MPLBACKEND=Agg"
     TIMEOUT 900)
+  # The examples, headless (Agg) with few particles; each writes its PNG into build/examples_output/.
+  foreach(ex deposition_vs_size lobar_deposition generation_profile)
+    add_test(NAME python_example_${ex}
+             COMMAND ${Python3_EXECUTABLE} ${LUNGDOSE_SOURCE_DIR}/examples/${ex}.py --particles 2000 --voxel-mm 3
+                     --threads 2 --out ${CMAKE_BINARY_DIR}/examples_output/${ex}.png)
+    set_tests_properties(python_example_${ex} PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg" TIMEOUT 600)
+  endforeach()
 endif()

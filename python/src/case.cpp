@@ -1,6 +1,5 @@
 // lungdose.Case and lungdose.schema(): the case file, validated by the same schema and messages as the
 // command line (config::load_case with --set overrides).
-#include <pybind11/stl.h>
 
 #include <fmt/format.h>
 

@@ -9,6 +9,7 @@
 /// valid after the stage function returned and after the user dropped the object itself.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
 #include <cstdint>
 #include <memory>

@@ -61,6 +61,16 @@ PYBIND11_MODULE(_lungdose, m) {
   u.attr("ms") = units::kMillisecond;
   u.attr("min") = units::kMinute;
 
+  m.def(
+      "_raise", [](const std::string& kind, const std::string& message) {
+        if (kind == "input") throw InputError(message);
+        if (kind == "internal") throw InternalError(message);
+        throw std::runtime_error(message);
+      },
+      py::arg("kind"), py::arg("message"),
+      "Throw a C++ InputError (\"input\"), InternalError (\"internal\") or std::runtime_error: checks the error\n"
+      "translation (tests/python/test_errors.py).");
+
   bind_case(m);
   bind_results(m);
   bind_stages(m);

@@ -1,7 +1,6 @@
 // The stage results as Python classes: Subject, Tree (with Clusters), Flow, Particles, Deposition.
 // Arrays are read-only numpy views of the C++ structure-of-arrays (no copy; base = the owning object)
 // where the layout allows; the few computed arrays say so in their docstring.
-#include <pybind11/stl.h>
 
 #include <fmt/format.h>
 
@@ -684,6 +683,8 @@ as the command line writes them. Definitions: src/analysis/tallies.hpp, docs/MOD
   prop(c, "complete", [](const DepositionData& d, py::handle) { return py::bool_(d.complete); },
        "False when read back from a run's files: only the per-airway and per-cluster arrays and the summary are set.");
   c.def("__repr__", [](const DepositionData& d) {
+    if (!d.complete) return fmt::format("<lungdose.Deposition of {} airways, {} clusters (read from {})>", d.report.airway_mass.size(),
+                                        d.report.cluster_mass.size(), d.source);
     return fmt::format("<lungdose.Deposition {} particles, {:.3g} of the inhaled mass in the lungs>", d.report.particle_count,
                        d.report.inhaled.mass > 0 ? d.report.lungs.mass / d.report.inhaled.mass : 0.0);
   });

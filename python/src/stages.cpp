@@ -1,7 +1,6 @@
 // The stage functions: build_subject, grow_tree, solve_flow, track, analyse, and the whole chain
 // (run). Each one calls the same library entry points as io::run_pipeline (src/io/pipeline.hpp), with
 // the GIL released, so a result from Python equals the command line's bit for bit.
-#include <pybind11/stl.h>
 
 #include <fmt/format.h>
 

@@ -21,11 +21,25 @@ std::string format_number(double v) {
   return fmt::format("{}", v);
 }
 
+/// A TOML basic string holding `s` (quotes, backslashes and control characters escaped).
+std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') out += {'\\', ch};
+    else if (c == '\n') out += "\\n";
+    else if (c == '\t') out += "\\t";
+    else if (c < 0x20 || c == 0x7f) out += fmt::format("\\u{:04X}", unsigned(c));
+    else out += ch;
+  }
+  return out + "\"";
+}
+
 std::string value_text(const Value& v) {
   return std::visit(
       [](const auto& x) -> std::string {
         using T = std::decay_t<decltype(x)>;
-        if constexpr (std::is_same_v<T, std::string>) return fmt::format("\"{}\"", x);
+        if constexpr (std::is_same_v<T, std::string>) return toml_string(x);
         else if constexpr (std::is_same_v<T, bool>) return x ? "true" : "false";
         else if constexpr (std::is_same_v<T, double>) return format_number(x);
         else return fmt::format("{}", x);
@@ -362,10 +376,10 @@ std::string default_case_toml() {
 
 std::string case_toml(const CaseConfig& cfg) {
   return toml_text(
-      fmt::format("# lungdose case file: every key with its value (case \"{}\", from {}).\n"
+      fmt::format("# lungdose case file: every key with its value as resolved from {}.\n"
                   "# Values are in the unit their key names; ranges are inclusive unless shown with ( ).\n"
                   "# Reference of every key: docs/config.md (`lungdose config --markdown`).\n",
-                  cfg.run.name, cfg.source_file.empty() ? "<default case>" : cfg.source_file),
+                  cfg.source_file.empty() ? "<default case>" : cfg.source_file),
       [&cfg](const KeySpec& k) { return written_value(k, cfg.as_written); });
 }
 

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace lungdose {
@@ -28,7 +29,15 @@ Progress::Progress(std::string label, std::uint64_t total)
   if (sink_) (*sink_)(label_, 0, total_);
 }
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+  // Destroyed before finish(): the work stopped early (an exception); the sink gets the true count.
+  if (sink_) {
+    const std::lock_guard lock(sink_mutex_);
+    if (!sink_finished_) (*sink_)(label_, done_.load(), total_);
+    sink_finished_ = true;
+  }
+  finish();
+}
 
 void Progress::report(std::uint64_t done) {
   // Skip rather than wait when another thread is in the sink: progress is advisory.
@@ -64,8 +73,9 @@ void Progress::print(std::uint64_t done) {
 
 void Progress::finish() {
   if (sink_) {
+    // finish() means the work is complete: callers advance in strides and may skip the remainder.
     const std::lock_guard lock(sink_mutex_);
-    if (!sink_finished_) (*sink_)(label_, done_.load(), total_);
+    if (!sink_finished_) (*sink_)(label_, total_ > 0 ? std::max(done_.load(), total_) : done_.load(), total_);
     sink_finished_ = true;
   }
   if (active_ && printed_) {

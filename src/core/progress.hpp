@@ -30,7 +30,9 @@ class Progress {
   /// worker, say), never by two threads at once for one Progress; must not throw.
   using Sink = std::function<void(const std::string& label, std::uint64_t done, std::uint64_t total)>;
   /// Progress objects created on the calling thread from now on report to `sink` (empty: none): once
-  /// when created (done = 0), then at most every `interval_s` seconds, and once from finish().
+  /// when created (done = 0), then at most every `interval_s` seconds, and once at the end: from
+  /// finish() with done = total (the work is complete), or from the destructor with the count reached
+  /// when finish() was not called (the work stopped early).
   static void set_thread_sink(Sink sink, double interval_s = 0.2);
 
  private:

@@ -4,7 +4,9 @@
 set(LUNGDOSE_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/lungdose)
 
 file(GLOB ld_py_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-pybind11_add_module(_lungdose ${ld_py_srcs})
+# NO_EXTRAS: no link-time optimisation (a long serial link on small machines for no measurable gain: the
+# time is spent in the stage libraries, which are not LTO-compiled).
+pybind11_add_module(_lungdose NO_EXTRAS ${ld_py_srcs})
 target_link_libraries(_lungdose PRIVATE lungdose_io)
 target_compile_options(_lungdose PRIVATE ${LUNGDOSE_WARNINGS})
 target_compile_definitions(_lungdose PRIVATE PYBIND11_DETAILED_ERROR_MESSAGES)

@@ -228,10 +228,7 @@ Positions in metres, patient LPS axes.)");
       },
       "Distal end point of each airway [m], LPS, float64 array (n, 3). A view of node_position_m[1:] for trees\n"
       "in the canonical layout (node a + 1 = distal node of airway a, as grown), else computed.");
-  prop(c, "clusters", [](const TreeData& d, py::handle s) {
-        return py::cast(ClustersView{s.cast<std::shared_ptr<TreeData>>()});
-        (void)d;
-      },
+  prop(c, "clusters", [](const TreeData&, py::handle s) { return py::cast(ClustersView{s.cast<std::shared_ptr<TreeData>>()}); },
       "The alveolar clusters (lungdose.Clusters), one per terminal airway.");
   prop(c, "subject", [](const TreeData& d, py::handle) { return d.subject ? py::cast(d.subject) : py::none(); },
        "The Subject the tree was grown in (None when read from files).");

@@ -56,22 +56,22 @@ void add_tree_keys(Schema& s) {
                             [](CaseConfig& c) -> double& { return c.tree.right_main_diameter; }));
   s.keys.push_back(real_key(
       "tree.right_main_length_mm", "mm", kMillimetre, 5, 80, 25,
-      "Target right main bronchus length for placing the carina (adult 20-25 mm); the bronchus ends at the right hilum",
+      "Right main bronchus length of the template (adult 20-25 mm, Horsfield & Cumming 1968); tree_stats.json flags lungs that leave no room for it",
       [](CaseConfig& c) -> double& { return c.tree.right_main_length; }));
   s.keys.push_back(
       real_key("tree.right_main_angle_deg", "deg", kDegree, 0, 80, 25,
-               "Target angle of the right main bronchus to the tracheal axis for placing the carina (adult 20-25 deg)",
+               "Angle of the right main bronchus to the tracheal axis in the template (adult about 25 deg, 20-30)",
                [](CaseConfig& c) -> double& { return c.tree.right_main_angle; }));
   s.keys.push_back(real_key("tree.left_main_diameter_mm", "mm", kMillimetre, 6, 25, 12,
                             "Left main bronchus diameter of the template (DESIGN 3.2; adult 12-13 mm)",
                             [](CaseConfig& c) -> double& { return c.tree.left_main_diameter; }));
   s.keys.push_back(real_key(
       "tree.left_main_length_mm", "mm", kMillimetre, 5, 100, 48,
-      "Target left main bronchus length for placing the carina (adult 45-50 mm); the bronchus ends at the left hilum",
+      "Left main bronchus length of the template (adult 45-50 mm, Horsfield & Cumming 1968); tree_stats.json flags lungs that leave no room for it",
       [](CaseConfig& c) -> double& { return c.tree.left_main_length; }));
   s.keys.push_back(
       real_key("tree.left_main_angle_deg", "deg", kDegree, 0, 80, 45,
-               "Target angle of the left main bronchus to the tracheal axis for placing the carina (adult 40-45 deg)",
+               "Angle of the left main bronchus to the tracheal axis in the template (adult about 45 deg, 40-50)",
                [](CaseConfig& c) -> double& { return c.tree.left_main_angle; }));
   // Boyden (1955) bronchopulmonary segments: RUL 3, RML 2, RLL 5, LUL 4, LLL 4.
   const int segments[5] = {3, 2, 5, 4, 4};

@@ -237,6 +237,11 @@ nlohmann::json tree_stats_json(const AirwayTree& t, const TreeStats& st, const g
     j["central"]["right_main_angle_deg"] = round_to(st.fit.right_main_angle / kDegree, 2);
     j["central"]["left_main_length_mm"] = round_to(st.fit.left_main_length / kMillimetre, 2);
     j["central"]["left_main_angle_deg"] = round_to(st.fit.left_main_angle / kDegree, 2);
+    j["central"]["midline_x_mm"] = round_to(st.fit.midline_x / kMillimetre, 2);
+    j["central"]["medial_surface_x_mm"] = {{"right", round_to(st.fit.right_medial_x / kMillimetre, 2)},
+                                           {"left", round_to(st.fit.left_medial_x / kMillimetre, 2)}};
+    j["central"]["main_bronchi_in_adult_range"] = st.fit.main_bronchi_adult;
+    j["central"]["main_bronchi_note"] = st.fit.note;
   }
   j["growth_time_s"] = round_to(st.growth_time_s, 4);
   j["time_s"] = {{"central", round_to(st.central_time_s, 4)},   {"seeds", round_to(st.seeding_time_s, 4)},

@@ -1,6 +1,7 @@
 #include "tree/central_airways.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <array>
@@ -161,65 +162,186 @@ void add_branch(Builder& b, const TemplateContext& ctx, std::int32_t parent, con
   add_branch(b, ctx, id, rb, kb, gen + 1, lobe, trunk, segment_no);
 }
 
-/// Least-squares carina: lengths and tracheal-axis angles of the two main bronchi (carina -> hilum)
-/// against the template. Deterministic nested grid search in the frontal plane through the hila.
-Vec3 fit_carina(const Vec3& hr, const Vec3& hl, const TreeOptions& o) {
-  const double y = 0.5 * (hr.y + hl.y);
-  const double kAngleScale = 15 * kDegree;  // 15 deg of angle error weighs like 100 % of length error
-  auto cost = [&](double x, double z) {
-    const Vec3 c{x, y, z};
-    double f = 0;
-    const Vec3 h[2] = {hr, hl};
-    const double L[2] = {o.right_main_length, o.left_main_length}, A[2] = {o.right_main_angle, o.left_main_angle};
-    for (int s = 0; s < 2; ++s) {
-      const Vec3 v = h[s] - c;
-      const double len = norm(v);
-      const double ang = std::acos(std::clamp(-v.z / len, -1.0, 1.0));
-      f += std::pow((len - L[s]) / L[s], 2) + std::pow((ang - A[s]) / kAngleScale, 2);
-    }
-    return f;
+/// Adult ranges of the main bronchi the template is checked against (central_airways.hpp).
+struct MainBronchusRange {
+  double length[2], angle[2];
+  const char* key;  // case-file key prefix
+};
+constexpr MainBronchusRange kAdultRange[2] = {
+    {{kAdultRightMainLength[0], kAdultRightMainLength[1]}, {kAdultRightMainAngle[0], kAdultRightMainAngle[1]},
+     "tree.right_main"},
+    {{kAdultLeftMainLength[0], kAdultLeftMainLength[1]}, {kAdultLeftMainAngle[0], kAdultLeftMainAngle[1]},
+     "tree.left_main"}};
+
+/// The medial surfaces of the two lungs around the carina (see central_airways.hpp, "Carina"): per
+/// (y, z) cell of one voxel edge within the band, the right lung's medial-most and the left lung's
+/// medial-most voxel; medians over the cells where both lungs are present.
+struct MedialSurfaces {
+  double right_x = 0, left_x = 0, midline_x = 0;
+  int cells = 0;  // (y, z) cells with both lungs; 0 = none found
+};
+
+MedialSurfaces medial_surfaces(const std::array<std::vector<Vec3>, 5>& pts, double y_c, double z_c, double cell,
+                               double medial_sign, double half_y, double half_z) {
+  // medial_sign: +1 when the left lung lies at larger x than the right one (LPS), so that "medial" is
+  // +x for the right lung and -x for the left.
+  struct Edge {
+    double right = -1e300, left = -1e300;  // medial-most medial_sign * x of each lung (toward the other)
   };
-  double x0 = std::min(hr.x, hl.x), x1 = std::max(hr.x, hl.x);
-  const double zlo = std::max(hr.z, hl.z) + 1e-3;
-  double z0 = zlo, z1 = zlo + 0.25;
-  double bx = 0.5 * (x0 + x1), bz = z0, best = 1e300;
-  constexpr int kN = 40;
-  for (int level = 0; level < 4; ++level) {
-    for (int i = 0; i <= kN; ++i)
-      for (int j = 0; j <= kN; ++j) {
-        const double x = x0 + (x1 - x0) * i / kN, z = z0 + (z1 - z0) * j / kN;
-        const double f = cost(x, z);
-        if (f < best) best = f, bx = x, bz = z;
-      }
-    const double dx = 2 * (x1 - x0) / kN, dz = 2 * (z1 - z0) / kN;
-    x0 = std::max(std::min(hr.x, hl.x), bx - dx), x1 = std::min(std::max(hr.x, hl.x), bx + dx);
-    z0 = std::max(zlo, bz - dz), z1 = bz + dz;
+  std::map<std::pair<long, long>, Edge> cells;
+  for (int l = 0; l < 5; ++l) {
+    const bool right = l < 3;
+    for (const Vec3& p : pts[l]) {
+      if (std::abs(p.y - y_c) > half_y || std::abs(p.z - z_c) > half_z) continue;
+      Edge& e = cells[{std::lround(p.y / cell), std::lround(p.z / cell)}];
+      if (right)
+        e.right = std::max(e.right, medial_sign * p.x);
+      else
+        e.left = std::max(e.left, -medial_sign * p.x);
+    }
   }
-  return {bx, y, bz};
+  std::vector<double> r, lft, mid;
+  for (const auto& [key, e] : cells) {
+    if (e.right < -1e299 || e.left < -1e299) continue;
+    const double xr = medial_sign * e.right, xl = -medial_sign * e.left;
+    r.push_back(xr), lft.push_back(xl), mid.push_back(0.5 * (xr + xl));
+  }
+  MedialSurfaces m;
+  m.cells = int(mid.size());
+  if (mid.empty()) return m;
+  auto median = [](std::vector<double>& v) {
+    const auto h = v.begin() + std::ptrdiff_t(v.size() / 2);
+    std::nth_element(v.begin(), h, v.end());
+    double x = *h;
+    if (v.size() % 2 == 0) x = 0.5 * (x + *std::max_element(v.begin(), h));
+    return x;
+  };
+  m.right_x = median(r), m.left_x = median(lft), m.midline_x = median(mid);
+  return m;
+}
+
+/// Where a straight main bronchus from the carina runs into trouble with the lungs, or "" when it does
+/// not: it enters the other lung, leaves the image, or enters its own lung and leaves it again (it
+/// would cross the lung). Sampled every `step` along the bronchus.
+std::string main_bronchus_conflict(const geometry::LabelImage& image, const Vec3& from, const Vec3& to, int side,
+                                   double step) {
+  const Vec3 d = to - from;
+  const double len = norm(d);
+  const auto& g = image.geometry;
+  bool entered = false;
+  for (double t = 0; t <= len; t += step) {
+    const Vec3 p = from + d * (std::min(t, len) / len);
+    const Vec3 c = g.continuous_index(p);
+    if (!g.inside(int(std::lround(c.x)), int(std::lround(c.y)), int(std::lround(c.z))))
+      return fmt::format("it leaves the image at {}", mm(p));
+    const std::uint8_t l = image.label_at(p);
+    const bool own = geometry::is_lobe_label(l) && int(geometry::side_of(geometry::Lobe(l))) == side;
+    if (geometry::is_lobe_label(l) && !own)
+      return fmt::format("it enters the {} lung at {}", geometry::kSideNames[1 - side], mm(p));
+    if (own) entered = true;
+    if (entered && !own) return fmt::format("it crosses the {} lung and leaves it at {}", geometry::kSideNames[side], mm(p));
+  }
+  return {};
+}
+
+/// Voxel centres of each lobe on a sub-lattice of about 2 mm (every s-th voxel along each axis, s =
+/// floor(2 mm / smallest voxel edge), at least 1): the template only needs the lobes' shapes, and at
+/// native CT resolution (0.6 mm) all voxel centres would take ~300 MB. A lobe with fewer than 100
+/// points on the sub-lattice keeps all its voxels.
+std::array<std::vector<Vec3>, 5> template_points(const geometry::LabelImage& image, const detail::LobeVoxels& lv) {
+  const auto& g = image.geometry;
+  const int s = std::max(1, int(std::floor(2e-3 / std::min({g.spacing.x, g.spacing.y, g.spacing.z}) + 1e-9)));
+  const std::size_t nx = std::size_t(g.size[0]), ny = std::size_t(g.size[1]);
+  std::array<std::vector<Vec3>, 5> pts;
+  for (int l = 0; l < 5; ++l) {
+    for (int pass = 0; pass < 2 && pts[l].size() < 100; ++pass) {
+      const int stride = pass == 0 ? s : 1;
+      pts[l].clear();
+      for (std::int32_t v : lv.voxels[l]) {
+        const std::size_t u = std::size_t(v);
+        if (stride > 1 && ((u % nx) % stride || ((u / nx) % ny) % stride || (u / (nx * ny)) % stride)) continue;
+        pts[l].push_back(detail::voxel_centre(g, u));
+      }
+      if (stride == 1) break;
+    }
+  }
+  return pts;
 }
 
 }  // namespace
 
 CentralAirways fit_central_airways(const geometry::Subject& s, const TreeOptions& o, TemplateFit* fit) {
   const auto lv = detail::collect_lobe_voxels(s.image);
-  std::array<std::vector<Vec3>, 5> pts;
-  for (int l = 0; l < 5; ++l) {
+  for (int l = 0; l < 5; ++l)
     LD_CHECK_INPUT(!lv.voxels[l].empty(), "subject '{}': the {} has no voxels; every lobe needs at least one", s.name,
                    geometry::kLobeNames[l]);
-    pts[l].reserve(lv.voxels[l].size());
-    for (std::int32_t v : lv.voxels[l]) pts[l].push_back(detail::voxel_centre(s.image.geometry, std::size_t(v)));
-  }
+  const std::array<std::vector<Vec3>, 5> pts = template_points(s.image, lv);
   const auto& g = s.image.geometry;
-  const TemplateContext ctx{s, 0.5 * std::min({g.spacing.x, g.spacing.y, g.spacing.z})};
-  const Vec3 hr = s.hilum[0], hl = s.hilum[1];
-  const Vec3 carina = fit_carina(hr, hl, o);
+  const double min_edge = std::min({g.spacing.x, g.spacing.y, g.spacing.z});
+  const double max_edge = std::max({g.spacing.x, g.spacing.y, g.spacing.z});
+  const TemplateContext ctx{s, 0.5 * min_edge};
+  const std::array<Vec3, 2> hila = s.hilum;
+  TemplateFit f;
+
+  // Carina height: the main bronchi, at their template lengths and angles, end on average at the hila's
+  // height; antero-posterior position: between the hila.
+  const double L[2] = {o.right_main_length, o.left_main_length}, A[2] = {o.right_main_angle, o.left_main_angle};
+  const double y_c = 0.5 * (hila[0].y + hila[1].y);
+  const double z_c = 0.5 * (hila[0].z + L[0] * std::cos(A[0]) + hila[1].z + L[1] * std::cos(A[1]));
+  // Midline between the lungs' medial surfaces around that height (bands widened until both lungs
+  // share a cell; the midpoint of the hila if they never do).
+  Vec3 c_right, c_left;
+  for (int l = 0; l < 5; ++l) (l < 3 ? c_right : c_left) += centroid(pts[l]) * double(pts[l].size());
+  const double medial_sign = c_left.x / double(pts[3].size() + pts[4].size()) >=
+                                     c_right.x / double(pts[0].size() + pts[1].size() + pts[2].size())
+                                 ? 1.0
+                                 : -1.0;
+  MedialSurfaces ms;
+  for (double band = 1; band <= 16 && ms.cells == 0; band *= 2)
+    ms = medial_surfaces(pts, y_c, z_c, std::max(max_edge, 2e-3), medial_sign, 30e-3 * band, 15e-3 * band);
+  std::vector<std::string> notes;
+  if (ms.cells == 0) {
+    ms.midline_x = 0.5 * (hila[0].x + hila[1].x);
+    notes.push_back("the two lungs have no antero-posterior/cranio-caudal position in common: the carina is placed "
+                    "midway between the hila");
+  }
+  const Vec3 carina{ms.midline_x, y_c, z_c};
+  if (const std::uint8_t l = s.image.label_at(carina); geometry::is_lobe_label(l))
+    notes.push_back(fmt::format("the carina at {} lies inside the {} lung: the lungs meet at the midline at the hila's "
+                                "height",
+                                mm(carina), geometry::kSideNames[int(geometry::side_of(geometry::Lobe(l)))]));
+
+  // Main bronchi: template length and angle to the (vertical) tracheal axis, turned toward the hilum.
+  std::array<Vec3, 2> main_end;
+  for (int side = 0; side < 2; ++side) {
+    Vec3 h = hila[side] - carina;
+    h.z = 0;
+    const double sign = side == 0 ? -medial_sign : medial_sign;  // lateral direction of this lung along x
+    const Vec3 u = norm(h) > 1e-9 ? normalized(h) : Vec3{sign, 0, 0};
+    main_end[side] = carina + (u * std::sin(A[side]) + Vec3{0, 0, -std::cos(A[side])}) * L[side];
+    const auto& r = kAdultRange[side];
+    if (L[side] < r.length[0] - 1e-9 || L[side] > r.length[1] + 1e-9)
+      notes.push_back(fmt::format("{}_length_mm = {:g} is outside the adult range {:g}-{:g} mm", r.key,
+                                  L[side] / kMillimetre, r.length[0] / kMillimetre, r.length[1] / kMillimetre));
+    if (A[side] < r.angle[0] - 1e-9 || A[side] > r.angle[1] + 1e-9)
+      notes.push_back(fmt::format("{}_angle_deg = {:g} is outside the adult range {:g}-{:g} deg", r.key,
+                                  A[side] / kDegree, r.angle[0] / kDegree, r.angle[1] / kDegree));
+    const std::string conflict = main_bronchus_conflict(s.image, carina, main_end[side], side, 0.5 * min_edge);
+    if (!conflict.empty()) {
+      // The lungs leave no room for the template bronchus: it runs to the hilum instead.
+      notes.push_back(fmt::format("the {} main bronchus of {:g} mm at {:g} deg does not fit the lungs ({}); it ends "
+                                  "at the hilum instead",
+                                  geometry::kSideNames[side], L[side] / kMillimetre, A[side] / kDegree, conflict));
+      main_end[side] = hila[side];
+    }
+  }
 
   Builder b;
   b.ca.source = "template";
   const std::int32_t top = b.add_node(carina + Vec3{0, 0, o.trachea_length});
   const std::int32_t trachea = b.add_airway(kNone, top, carina, 0.5 * o.trachea_diameter, "trachea");
-  const std::int32_t rmb = b.add_child(trachea, hr, 0.5 * o.right_main_diameter, "right main bronchus");
-  const std::int32_t lmb = b.add_child(trachea, hl, 0.5 * o.left_main_diameter, "left main bronchus");
+  const std::int32_t rmb = b.add_child(trachea, main_end[0], 0.5 * o.right_main_diameter, "right main bronchus");
+  const std::int32_t lmb = b.add_child(trachea, main_end[1], 0.5 * o.left_main_diameter, "left main bronchus");
   int seg = 0;
   using geometry::Lobe;
   using geometry::lobe_index;
@@ -247,14 +369,27 @@ CentralAirways fit_central_airways(const geometry::Subject& s, const TreeOptions
   seg = 0;
   add_branch(b, ctx, lmb, pts[lobe_index(Lobe::LLL)], o.segments[4], 2, lobe_code(Lobe::LLL), "LLL bronchus", seg);
 
-  if (fit) {
-    fit->carina = carina;
-    const Vec3 down{0, 0, -1};
-    fit->right_main_length = norm(hr - carina);
-    fit->right_main_angle = std::acos(std::clamp(dot(normalized(hr - carina), down), -1.0, 1.0));
-    fit->left_main_length = norm(hl - carina);
-    fit->left_main_angle = std::acos(std::clamp(dot(normalized(hl - carina), down), -1.0, 1.0));
+  const Vec3 down{0, 0, -1};
+  f.carina = carina;
+  f.midline_x = ms.midline_x;
+  f.right_medial_x = ms.right_x;
+  f.left_medial_x = ms.left_x;
+  f.medial_cells = ms.cells;
+  f.right_main_length = norm(main_end[0] - carina);
+  f.right_main_angle = std::acos(std::clamp(dot(normalized(main_end[0] - carina), down), -1.0, 1.0));
+  f.left_main_length = norm(main_end[1] - carina);
+  f.left_main_angle = std::acos(std::clamp(dot(normalized(main_end[1] - carina), down), -1.0, 1.0));
+  f.main_bronchi_adult = true;
+  for (int side = 0; side < 2; ++side) {
+    const double len = side == 0 ? f.right_main_length : f.left_main_length;
+    const double ang = side == 0 ? f.right_main_angle : f.left_main_angle;
+    const auto& r = kAdultRange[side];
+    if (len < r.length[0] - 1e-9 || len > r.length[1] + 1e-9 || ang < r.angle[0] - 1e-9 || ang > r.angle[1] + 1e-9)
+      f.main_bronchi_adult = false;
   }
+  for (const auto& n : notes) f.note += (f.note.empty() ? "" : "; ") + n;
+  if (!f.note.empty()) spdlog::warn("central airway template: {}", f.note);
+  if (fit) *fit = f;
   assign_central_lobes(b.ca, s);
   return std::move(b.ca);
 }

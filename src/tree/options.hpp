@@ -62,10 +62,10 @@ struct TreeOptions {
   double trachea_diameter = 18e-3;     ///< [m], in [8, 30] mm
   double trachea_length = 120e-3;      ///< [m], in [50, 200] mm
   double right_main_diameter = 14e-3;  ///< [m], in [6, 25] mm
-  double right_main_length = 25e-3;    ///< [m], in [5, 80] mm (template target; the bronchus ends at the hilum)
+  double right_main_length = 25e-3;    ///< [m], in [5, 80] mm (adult 20-25 mm; central_airways.hpp)
   double right_main_angle = 25.0 * 3.14159265358979323846 / 180.0;  ///< to the tracheal axis [rad], in [0, 80] deg
   double left_main_diameter = 12e-3;                                ///< [m], in [6, 25] mm
-  double left_main_length = 48e-3;                                  ///< [m], in [5, 100] mm (template target)
+  double left_main_length = 48e-3;                                  ///< [m], in [5, 100] mm (adult 45-50 mm)
   double left_main_angle = 45.0 * 3.14159265358979323846 / 180.0;   ///< to the tracheal axis [rad], in [0, 80] deg
   /// Number of segmental bronchi per lobe (RUL..LLL), each in [1, 8].
   std::array<int, 5> segments{3, 2, 5, 4, 4};

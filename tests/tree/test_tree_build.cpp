@@ -282,11 +282,13 @@ TEST(TreeReport, WeibelTableMatchesReferenceCsv) {
 TEST(TreeReport, GenerationStatisticsAreComparableToWeibelA) {
   // Per generation 2..15 (those with at least 4 airways), the tree's mean diameter and mean length
   // against Weibel (1963) model A (data/reference/morphometry_weibel_A.csv). Tolerance: diameter within
-  // [0.7, 1.4] x Weibel, length within [0.5, 2.2] x Weibel. Why: model A is a symmetric idealisation
+  // [0.7, 1.4] x Weibel, length within [0.5, 2.5] x Weibel. Why: model A is a symmetric idealisation
   // at 3/4 TLC, our test lungs hold 3.5 L and branch asymmetrically (terminals from generation ~10 to
   // ~18 instead of all at 16); the length band is wider because Weibel's generation 3 (7.6 mm) is
   // unusually short next to generations 2 and 4 (19 and 12.7 mm). Measured (test subject, seed 1):
-  // diameter ratios 0.80-1.06, length ratios 0.88-2.02 (2.02 at generation 3, else <= 1.16).
+  // diameter ratios 0.80-1.05, length ratios 0.90-2.21 (2.21 at generation 3, else <= 1.19; 2.02 at
+  // generation 3 when the main bronchi still ran to the hila, so that the lobar bronchi started closer
+  // to their lobes).
   const auto& t = default_test_tree().tree;
   std::vector<double> dsum(32, 0), lsum(32, 0), n(32, 0);
   for (std::int32_t a = 0; a < t.airway_count(); ++a) {
@@ -302,7 +304,7 @@ TEST(TreeReport, GenerationStatisticsAreComparableToWeibelA) {
     EXPECT_GT(rd, 0.7) << "generation " << g;
     EXPECT_LT(rd, 1.4) << "generation " << g;
     EXPECT_GT(rl, 0.5) << "generation " << g;
-    EXPECT_LT(rl, 2.2) << "generation " << g;
+    EXPECT_LT(rl, 2.5) << "generation " << g;
   }
 }
 

@@ -116,10 +116,13 @@ TEST(TreeGrowth, CentralAirwaysKeepTheTemplateDiameters) {
   const bool right_first = t.distal(c).x < t.distal(c + 1).x;
   EXPECT_DOUBLE_EQ(2 * t.radius[right_first ? c : c + 1], o.right_main_diameter);
   EXPECT_DOUBLE_EQ(2 * t.radius[right_first ? c + 1 : c], o.left_main_diameter);
-  EXPECT_NEAR(norm(t.distal(right_first ? c : c + 1) - subject().hilum[0]), 0.0, 1e-12)
-      << "right main bronchus ends at the hilum";
-  EXPECT_NEAR(norm(t.distal(right_first ? c + 1 : c) - subject().hilum[1]), 0.0, 1e-12)
-      << "left main bronchus ends at the hilum";
+  // The main bronchi have the template's lengths and angles to the (vertical) tracheal axis.
+  const Vec3 carina = t.distal(0);
+  const Vec3 right = t.distal(right_first ? c : c + 1) - carina, left = t.distal(right_first ? c + 1 : c) - carina;
+  EXPECT_NEAR(norm(right), o.right_main_length, 1e-12);
+  EXPECT_NEAR(norm(left), o.left_main_length, 1e-12);
+  EXPECT_NEAR(std::acos(-right.z / norm(right)), o.right_main_angle, 1e-9);
+  EXPECT_NEAR(std::acos(-left.z / norm(left)), o.left_main_angle, 1e-9);
 }
 
 TEST(TreeGrowth, GrowthCostIsNotQuadraticInSeeds) {

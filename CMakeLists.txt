@@ -54,7 +54,7 @@ lungdose_module(aerosol DEPS lungdose_core)
 lungdose_module(particles DEPS lungdose_flow lungdose_aerosol)
 lungdose_module(analysis DEPS lungdose_particles)
 lungdose_module(config DEPS lungdose_analysis tomlplusplus::tomlplusplus)
-lungdose_module(io DEPS lungdose_config)
+lungdose_module(io DEPS lungdose_config ZLIB::ZLIB)
 include(cmake/report_assets.cmake)
 
 if(MPI_CXX_FOUND)

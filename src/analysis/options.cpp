@@ -12,6 +12,8 @@ void AnalysisOptions::validate() const {
   std::vector<std::string> problems;
   if (!(std::isfinite(spect_fwhm) && spect_fwhm >= 0 && spect_fwhm <= 50e-3))
     problems.push_back(fmt::format("analysis.spect_fwhm = {} m is outside [0, 0.05] m", spect_fwhm));
+  if (!(std::isfinite(spect_voxel) && spect_voxel >= 0 && spect_voxel <= 20e-3))
+    problems.push_back(fmt::format("analysis.spect_voxel = {} m is outside [0, 0.02] m", spect_voxel));
   if (alveolar_placement != AlveolarPlacement::Cluster && alveolar_placement != AlveolarPlacement::Point)
     problems.push_back(
         fmt::format("analysis.alveolar_placement = {} is not one of cluster (0), point (1)", int(alveolar_placement)));

@@ -20,6 +20,9 @@ struct AnalysisOptions {
   /// Resolution of the simulated SPECT image, full width at half maximum of the Gaussian point
   /// spread function [m], in [0, 50e-3]; 0 = no blur. Typical clinical SPECT: 10-15 mm.
   double spect_fwhm = 12e-3;
+  /// Voxel edge of the simulated SPECT image [m], in [0, 20e-3]; the SPECT voxel is the block of subject
+  /// voxels nearest this size (spect.hpp); 0 = the subject's grid. Clinical SPECT: about 4-5 mm.
+  double spect_voxel = 4e-3;
   /// Placement of alveolar deposits on the voxel grid (see AlveolarPlacement).
   AlveolarPlacement alveolar_placement = AlveolarPlacement::Cluster;
   /// Number of logarithmic diameter bins of the inhaled/deposited size distributions, in [4, 200].

@@ -14,6 +14,11 @@ void add_analysis_keys(Schema& s) {
   s.keys.push_back(real_key("analysis.spect_fwhm_mm", "mm", kMillimetre, 0, 50, 12,
                             "Resolution (FWHM) of the simulated SPECT image; 0 = no blur",
                             [](CaseConfig& c) -> double& { return c.analysis.spect_fwhm; }));
+  // Clinical SPECT reconstructs on voxels of about 4-5 mm (a 128^2 matrix over a 50-60 cm field of view).
+  s.keys.push_back(real_key("analysis.spect_voxel_mm", "mm", kMillimetre, 0, 20, 4,
+                            "Voxel edge of the simulated SPECT images: blocks of subject voxels nearest this size "
+                            "(0.6 mm CT -> 4.2 mm); 0 = the subject's grid",
+                            [](CaseConfig& c) -> double& { return c.analysis.spect_voxel; }));
   // "cluster": expectation of the reference model's uniform random point in the cluster (Grill et al.).
   s.keys.push_back(
       choice_key("analysis.alveolar_placement", {"cluster", "point"}, "cluster",

@@ -1,5 +1,7 @@
 #include "io/vtk.hpp"
 
+#include <zlib.h>
+
 #include <cstring>
 #include <sstream>
 
@@ -29,14 +31,40 @@ std::string base64(const unsigned char* data, std::size_t n) {
   return out;
 }
 
-/// VTK "binary" inline encoding: base64 of (UInt64 byte count, then the raw bytes), as one block.
+/// Uncompressed bytes per zlib block (VTK's default block size).
+constexpr std::size_t kBlockSize = 32768;
+
+/// VTK "binary" inline encoding with vtkZLibDataCompressor (VTK XML file format, "Compressed data"):
+/// base64 of the header [number of blocks, block size, size of the last block if partial (else 0),
+/// compressed size of each block] (UInt64 each), followed by base64 of the compressed blocks. Blocks
+/// are compressed independently, in parallel; the output does not depend on the thread count.
+std::string encode(const unsigned char* data, std::size_t bytes) {
+  const std::size_t blocks = (bytes + kBlockSize - 1) / kBlockSize;
+  std::vector<std::vector<unsigned char>> packed(blocks);
+  bool ok = true;
+#pragma omp parallel for schedule(dynamic, 16) reduction(&& : ok)
+  for (std::int64_t b = 0; b < std::int64_t(blocks); ++b) {
+    const std::size_t begin = std::size_t(b) * kBlockSize, n = std::min(kBlockSize, bytes - begin);
+    uLongf len = compressBound(uLong(n));
+    packed[std::size_t(b)].resize(len);
+    // Level 1: labels and masses compress ~50-1000x already; higher levels cost several times the time.
+    ok = compress2(packed[std::size_t(b)].data(), &len, data + begin, uLong(n), 1) == Z_OK && ok;
+    packed[std::size_t(b)].resize(len);
+  }
+  LD_ASSERT(ok, "zlib compression failed");
+  std::vector<std::uint64_t> header{blocks, kBlockSize, bytes % kBlockSize};
+  std::size_t total = 0;
+  for (const auto& p : packed) header.push_back(p.size()), total += p.size();
+  std::vector<unsigned char> body;
+  body.reserve(total);
+  for (const auto& p : packed) body.insert(body.end(), p.begin(), p.end());
+  return base64(reinterpret_cast<const unsigned char*>(header.data()), header.size() * sizeof(std::uint64_t)) +
+         base64(body.data(), body.size());
+}
+
 template <class T>
 std::string encode(const std::vector<T>& v) {
-  const std::uint64_t bytes = v.size() * sizeof(T);
-  std::vector<unsigned char> buf(sizeof(bytes) + bytes);
-  std::memcpy(buf.data(), &bytes, sizeof(bytes));
-  if (bytes) std::memcpy(buf.data() + sizeof(bytes), v.data(), bytes);
-  return base64(buf.data(), buf.size());
+  return encode(reinterpret_cast<const unsigned char*>(v.data()), v.size() * sizeof(T));
 }
 
 template <class T> const char* vtk_type();
@@ -72,7 +100,8 @@ void write_vti(const std::string& path, const geometry::ImageGeometry& g, const 
   os.precision(17);
   const auto& d = g.direction;
   os << "<?xml version=\"1.0\"?>\n"
-     << "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+     << "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\" "
+        "compressor=\"vtkZLibDataCompressor\">\n"
      << "  <ImageData WholeExtent=\"0 " << g.size[0] - 1 << " 0 " << g.size[1] - 1 << " 0 " << g.size[2] - 1
      << "\" Origin=\"" << g.origin.x << " " << g.origin.y << " " << g.origin.z << "\" Spacing=\"" << g.spacing.x << " "
      << g.spacing.y << " " << g.spacing.z << "\" Direction=\"" << d[0] << " " << d[1] << " " << d[2] << " " << d[3] << " "
@@ -88,7 +117,8 @@ void write_vtp(const std::string& path, const PolyData& p) {
   std::ostringstream os;
   const std::size_t np = p.points.size(), nl = p.lines.size(), nv = p.vertices_for_points ? np : 0;
   os << "<?xml version=\"1.0\"?>\n"
-     << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+     << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\" "
+        "compressor=\"vtkZLibDataCompressor\">\n"
      << "  <PolyData>\n    <Piece NumberOfPoints=\"" << np << "\" NumberOfVerts=\"" << nv << "\" NumberOfLines=\"" << nl
      << "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
   os << "      <PointData>\n";

@@ -1,6 +1,7 @@
 #pragma once
 /// VTK XML writers (ParaView-readable): ImageData (.vti) and PolyData (.vtp) with point/cell arrays.
-/// Binary (base64, UInt64 header) inline data; files are written atomically.
+/// Inline binary data (base64, UInt64 headers), zlib-compressed in blocks of 32 KiB
+/// (vtkZLibDataCompressor, as VTK and ParaView write it); files are written atomically.
 #include <array>
 #include <cstdint>
 #include <string>

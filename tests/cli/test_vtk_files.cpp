@@ -1,6 +1,7 @@
 // The VTK XML files of a run are valid for ParaView: checked by tests/io/vtk_check.py (VTK's own
 // readers when VTK's Python module is installed, else the VTK XML format rules: header, base64 block
-// sizes against point/cell counts, connectivity and offsets). A corrupted file must fail the check.
+// sizes against point/cell counts, zlib blocks, connectivity and offsets). A corrupted file must fail the
+// check.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -41,5 +42,15 @@ TEST(VtkFiles, EveryVtkFileOfARunIsValidAndACorruptedOneIsNot) {
   text.replace(p + 15, q - p - 15, std::to_string(n - 1));
   std::ofstream(d / "broken.vtp") << text;
   EXPECT_NE(sh(kChecker + (d / "broken.vtp").string()), 0);
+  // The arrays are zlib-compressed (vtkZLibDataCompressor): one changed character of a compressed block
+  // must fail too (zlib's checksum), as must a header that promises a different block size.
+  text = ss.str();
+  ASSERT_NE(text.find("compressor=\"vtkZLibDataCompressor\""), std::string::npos);
+  const auto a = text.find('>', text.find("Name=\"radius_m\""));
+  const auto mid = (a + text.find("</DataArray>", a)) / 2;  // inside the compressed blocks (the header is short)
+  std::string bad = text;
+  bad[mid] = bad[mid] == 'A' ? 'B' : 'A';
+  std::ofstream(d / "bad_block.vtp") << bad;
+  EXPECT_NE(sh(kChecker + (d / "bad_block.vtp").string()), 0);
   fs::remove_all(d);
 }

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "core/progress.hpp"
 #include "core/units.hpp"
 #include "geometry/image_io.hpp"
 #include "geometry/shells.hpp"
@@ -42,7 +43,7 @@ ImageGeometry grid_around(const std::array<TriangleMesh, 5>& meshes, double voxe
   return g;
 }
 
-void finish_subject(Subject& s) {
+void finish_subject(Subject& s, Progress& progress) {
   const auto& g = s.image.geometry;
   const double vv = g.voxel_volume();
   s.lobe_volume.fill(0);
@@ -66,7 +67,9 @@ void finish_subject(Subject& s) {
         }
       }
   s.hilum = find_hila(s.image);
+  progress.advance();
   s.shells = compute_shells(g, side, s.hilum);
+  progress.advance();
 }
 
 /// Region flags of the built-in basal-peripheral lower-lobe region (needs the shell map).
@@ -96,6 +99,7 @@ std::vector<std::uint8_t> basal_peripheral_lower_lobes(const Subject& s) {
 }  // namespace
 
 Subject build_subject(const SubjectOptions& opts) {
+  Progress progress("building the subject", 4);  // shown only on a terminal, after 1 s
   Subject s;
   s.name = opts.name;
   switch (opts.source) {
@@ -122,6 +126,7 @@ Subject build_subject(const SubjectOptions& opts) {
       break;
     }
   }
+  progress.advance();
   auto& img = s.image;
   if (!opts.ct_image.empty()) {
     const auto path = resolve(opts.ct_image, opts.case_dir);
@@ -147,7 +152,8 @@ Subject build_subject(const SubjectOptions& opts) {
     LD_CHECK_INPUT(count[l] > 0, "{}: lobe {} has no voxels (check the label map / surface)",
                    s.sources.empty() ? std::string("synthetic subject") : s.sources.front(), kLobeNames[l]);
   s.gravity = opts.posture == Posture::Upright ? Vec3{0, 0, -constants::kGravity} : Vec3{0, constants::kGravity, 0};
-  finish_subject(s);
+  progress.advance();
+  finish_subject(s, progress);
   if (s.region.empty() && opts.builtin_region == BuiltinRegion::BasalPeripheralLowerLobes)
     s.region = basal_peripheral_lower_lobes(s);
   return s;

@@ -4,13 +4,6 @@
 
 namespace lungdose::geometry {
 
-Vec3 ImageGeometry::position(double i, double j, double k) const {
-  const double a = i * spacing.x, b = j * spacing.y, c = k * spacing.z;
-  const auto& d = direction;
-  return {origin.x + d[0] * a + d[1] * b + d[2] * c, origin.y + d[3] * a + d[4] * b + d[5] * c,
-          origin.z + d[6] * a + d[7] * b + d[8] * c};
-}
-
 Vec3 ImageGeometry::continuous_index(const Vec3& p) const {
   // Direction matrices are orthonormal in practice; use the general inverse for safety.
   const auto& m = direction;

@@ -20,7 +20,12 @@ struct ImageGeometry {
   std::size_t index(int i, int j, int k) const { return (std::size_t(k) * size[1] + j) * size[0] + i; }
   double voxel_volume() const { return spacing.x * spacing.y * spacing.z; }
   /// Physical position [m] of a (possibly fractional) voxel coordinate.
-  Vec3 position(double i, double j, double k) const;
+  Vec3 position(double i, double j, double k) const {
+    const double a = i * spacing.x, b = j * spacing.y, c = k * spacing.z;
+    const auto& d = direction;
+    return {origin.x + d[0] * a + d[1] * b + d[2] * c, origin.y + d[3] * a + d[4] * b + d[5] * c,
+            origin.z + d[6] * a + d[7] * b + d[8] * c};
+  }
   /// Continuous voxel coordinate of a physical point.
   Vec3 continuous_index(const Vec3& p) const;
   bool inside(int i, int j, int k) const {

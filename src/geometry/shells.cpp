@@ -28,6 +28,16 @@ struct LungVoxels {
   Vec3 centroid() const { return sum / double(count); }
 };
 
+/// atan(x) for |x| <= 1 within 1e-5 rad (Abramowitz & Stegun 1964, 4.4.49): on a cube map face of
+/// 160 texels that is 1e-3 texel, and much cheaper than the library's atan in the per-voxel lookup.
+inline double atan_unit(double x) {
+  const double x2 = x * x;
+  return x * (0.9998660 + x2 * (-0.3302995 + x2 * (0.1801410 + x2 * (-0.0851330 + x2 * 0.0208351))));
+}
+
+/// Nearest integer of x for |x| < 2^20, without a library call (lround is one).
+inline int round_index(double x) { return int(x + 0.5 + 1048576.0) - 1048576; }
+
 double min_spacing(const ImageGeometry& g) { return std::min({g.spacing.x, g.spacing.y, g.spacing.z}); }
 double max_spacing(const ImageGeometry& g) { return std::max({g.spacing.x, g.spacing.y, g.spacing.z}); }
 
@@ -55,8 +65,8 @@ struct CubeMap {
     const int axis = (ax >= ay && ax >= az) ? 0 : (ay >= az ? 1 : 2);
     const double m = std::abs(d[axis]);
     const int f = 2 * axis + (d[axis] < 0 ? 1 : 0);
-    const double u = std::atan(d[(axis + 1) % 3] / m) * (4 / std::numbers::pi);  // [-1, 1]
-    const double v = std::atan(d[(axis + 2) % 3] / m) * (4 / std::numbers::pi);
+    const double u = atan_unit(d[(axis + 1) % 3] / m) * (4 / std::numbers::pi);  // [-1, 1]
+    const double v = atan_unit(d[(axis + 2) % 3] / m) * (4 / std::numbers::pi);
     const double x = std::clamp((u + 1) * 0.5 * n - 0.5, 0.0, double(n - 1));
     const double y = std::clamp((v + 1) * 0.5 * n - 0.5, 0.0, double(n - 1));
     const int s0 = std::min(int(x), n - 2), t0 = std::min(int(y), n - 2);  // n >= 2
@@ -158,8 +168,42 @@ std::vector<std::uint8_t> compute_shells(const ImageGeometry& grid, const std::v
     const double box_lo[3] = {lung[s].lo[0] - 0.5, lung[s].lo[1] - 0.5, lung[s].lo[2] - 0.5};
     const double box_hi[3] = {lung[s].hi[0] + 0.5, lung[s].hi[1] + 0.5, lung[s].hi[2] + 0.5};
     auto inside = [&](const Vec3& q) {
-      const int i = int(std::lround(q.x)), j = int(std::lround(q.y)), k = int(std::lround(q.z));
+      const int i = round_index(q.x), j = round_index(q.y), k = round_index(q.z);
       return grid.inside(i, j, k) && side_of_voxel[grid.index(i, j, k)] == s;
+    };
+    // Coarse occupancy for skipping empty space on the inward march: blocks of kBlock^3 voxels of the
+    // lung's bounding box, flagged when the block or one of its 26 neighbours holds a voxel of this lung.
+    // From a sample in an unflagged block no voxel of the lung lies within kBlock voxels (along every
+    // axis), so the march may jump kBlock voxels at once.
+    constexpr int kBlock = 4;
+    const int bn[3] = {(lung[s].hi[0] - lung[s].lo[0]) / kBlock + 1, (lung[s].hi[1] - lung[s].lo[1]) / kBlock + 1,
+                       (lung[s].hi[2] - lung[s].lo[2]) / kBlock + 1};
+    std::vector<std::uint8_t> occupied(std::size_t(bn[0]) * bn[1] * bn[2], 0), near(occupied.size(), 0);
+    auto block_index = [&](int a, int b, int c) { return (std::size_t(c) * bn[1] + b) * bn[0] + a; };
+    for (int k = lung[s].lo[2]; k <= lung[s].hi[2]; ++k)
+      for (int j = lung[s].lo[1]; j <= lung[s].hi[1]; ++j) {
+        const std::int8_t* row = &side_of_voxel[grid.index(0, j, k)];
+        for (int i = lung[s].lo[0]; i <= lung[s].hi[0]; ++i)
+          if (row[i] == s)
+            occupied[block_index((i - lung[s].lo[0]) / kBlock, (j - lung[s].lo[1]) / kBlock,
+                                 (k - lung[s].lo[2]) / kBlock)] = 1;
+      }
+    for (int c = 0; c < bn[2]; ++c)
+      for (int b = 0; b < bn[1]; ++b)
+        for (int a = 0; a < bn[0]; ++a) {
+          if (!occupied[block_index(a, b, c)]) continue;
+          for (int dc = -1; dc <= 1; ++dc)
+            for (int db = -1; db <= 1; ++db)
+              for (int da = -1; da <= 1; ++da) {
+                const int x = a + da, y = b + db, z = c + dc;
+                if (x >= 0 && y >= 0 && z >= 0 && x < bn[0] && y < bn[1] && z < bn[2]) near[block_index(x, y, z)] = 1;
+              }
+        }
+    auto far_from_lung = [&](const Vec3& q) {  // q in index space, inside the lung's box (+- 0.5 voxel)
+      const int i = std::clamp(round_index(q.x), lung[s].lo[0], lung[s].hi[0]);
+      const int j = std::clamp(round_index(q.y), lung[s].lo[1], lung[s].hi[1]);
+      const int k = std::clamp(round_index(q.z), lung[s].lo[2], lung[s].hi[2]);
+      return !near[block_index((i - lung[s].lo[0]) / kBlock, (j - lung[s].lo[1]) / kBlock, (k - lung[s].lo[2]) / kBlock)];
     };
     // Trilinear interpolation of the lung indicator (1 at the lung's voxel centres, 0 elsewhere): its
     // 0.5 level is a smooth surface through the middle of the boundary voxels, free of the staircase
@@ -200,9 +244,17 @@ std::vector<std::uint8_t> compute_shells(const ImageGeometry& grid, const std::v
       // The last inside sample of a march from h outwards is the first one met marching back from
       // the box exit towards h: march inwards (few steps, since the surface is mostly near the box).
       double last_in = -1;
+      // Index-space length of one metre along the ray (largest component): a jump of kBlock voxels.
+      const double per_metre = std::max({std::abs(dc.x), std::abs(dc.y), std::abs(dc.z)});
+      const int skip = std::max(1, int((kBlock - 1) / (per_metre * h_step)));
       for (int m = int(std::ceil(t_exit / h_step)); m >= 0; --m) {
         const double tm = m * h_step;
-        if (inside(hc + dc * tm)) {
+        const Vec3 q = hc + dc * tm;
+        if (far_from_lung(q)) {
+          m -= skip - 1;  // no lung voxel within kBlock voxels: jump (the loop's --m takes the last step)
+          continue;
+        }
+        if (inside(q)) {
           last_in = tm;
           break;
         }

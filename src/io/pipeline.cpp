@@ -152,7 +152,11 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   const auto subject = geometry::build_subject(cfg.subject);
   timings["subject"] = sw.seconds();
   manifest["subject"] = subject_json(subject);
-  if (root) write_subject_outputs(info.out_dir, subject);
+  if (root) {
+    Progress progress("writing the subject's images", 1);  // shown only on a terminal, after 1 s
+    write_subject_outputs(info.out_dir, subject);
+    progress.advance();
+  }
   spdlog::info("subject: {:.0f} mL of lung ({}) in {:.2f} s", manifest["subject"]["total_volume_mL"].get<double>(),
                cfg.as_written["subject"]["source"].get<std::string>(), timings["subject"].get<double>());
   if (last == LastStage::Subject) return finish();
@@ -249,9 +253,12 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
 
   // Stage 6: analysis and outputs.
   sw = Stopwatch();
+  Progress progress("analysis and outputs", 6);  // shown only on a terminal, after 1 s
   const auto dep = analysis::analyse_deposition(subject, airways, outcomes, cfg.analysis);
   analysis::check_mass_balance(dep);
+  progress.advance();
   const auto spect = analysis::simulate_spect(subject, airways, outcomes, cfg.analysis);
+  progress.advance();
   auto dj = deposition_json(dep);
   for (auto& [k, v] : dj.items()) manifest[k] = v;
   // Every regional fraction by its reference-data name (for studies and comparisons with measurements).
@@ -261,8 +268,11 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   }
   manifest["outcome_hash"] = fmt::format("{:016x}", outcome_hash(outcomes));
   write_deposition_tables(out, dep, airways);
+  progress.advance();
   write_deposition_vtk(out, airways, dep, outcomes, &flow);
+  progress.advance();
   write_spect_images(out, spect);
+  progress.advance();
   // Trajectories are recorded on the rank that tracked the particle; written for single-process runs.
   if (outcomes.trajectories.size() > 0) write_trajectories(out / "trajectories.vtp", outcomes.trajectories);
   ReportInputs rin;
@@ -274,6 +284,8 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   rin.flow = &flow;
   rin.deposition = &dep;
   write_report((out / "report.html").string(), report_data(rin));
+  progress.advance();
+  progress.finish();
   timings["analysis"] = sw.seconds();
   if (!info.quiet) std::fputs(terminal_summary(dep).c_str(), stdout);
   return finish();

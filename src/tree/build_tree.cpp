@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/progress.hpp"
 #include "core/timer.hpp"
 #include "core/units.hpp"
 #include "tree/clusters.hpp"
@@ -22,6 +23,7 @@ using namespace lungdose::units;
 AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts, std::uint64_t seed, TreeStats* stats) {
   const Stopwatch total;
   opts.validate();
+  Progress progress("building the airway tree", 5);  // shown only on a terminal, after 1 s
   TreeStats st;
   st.seed = seed;
   st.threads = omp_get_max_threads();
@@ -40,12 +42,14 @@ AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts,
   st.central_source = central.source;
   st.central_airways = central.airway_count();
   st.central_time_s = sw.seconds();
+  progress.advance();
 
   sw = Stopwatch();
   const SeedPoints seeds = make_seeds(subject, opts.cluster_volume, seed);
   for (int l = 0; l < 5; ++l) st.seeds_per_lobe[l] = seeds.count(l);
   st.seeds = seeds.total();
   st.seeding_time_s = sw.seconds();
+  progress.advance();
 
   sw = Stopwatch();
   GrowthResult grown = grow_airways(central, subject, seeds, opts);
@@ -59,6 +63,7 @@ AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts,
   st.seeds_orphaned_containment = grown.seeds_orphaned_containment;
   st.seeds_orphaned_length = grown.seeds_orphaned_length;
   st.growing_time_s = sw.seconds();
+  progress.advance();
 
   sw = Stopwatch();
   AirwayTree tree = std::move(grown.tree);
@@ -73,10 +78,12 @@ AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts,
     st.diameter_order = opts.diameter_order == DiameterOrder::Horsfield ? "horsfield" : "strahler";
   }
   st.diameters_time_s = sw.seconds();
+  progress.advance();
 
   sw = Stopwatch();
   st.shared_voxel_clusters = build_clusters(tree, subject);
   st.clusters_time_s = sw.seconds();
+  progress.advance();
 
   check_invariants(tree);
   st.growth_time_s = total.seconds();

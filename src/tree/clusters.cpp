@@ -8,6 +8,79 @@
 
 namespace lungdose::tree {
 
+namespace {
+
+/// Voxels of a brick (B^3 voxels, B = kBrickLength / voxel edge rounded, at least 1) share one
+/// candidate search [m].
+constexpr double kBrickLength = 2.4e-3;
+
+/// owner[n] = cl[nearest point of `index` to the centre of voxel vox[n]]. Voxels are taken brick by
+/// brick: with c the centre of a brick and r the half-diagonal of its voxel centres, the nearest point
+/// to c at distance d0 bounds every voxel's nearest distance by d0 + r, so each voxel's nearest point
+/// lies within d0 + 2 r of c: one k-d tree radius query per brick, then a brute-force search per voxel
+/// over those candidates (ties to the lowest index). Exact. With one voxel per brick (voxels of 2 mm
+/// and more) it is the plain nearest-point query per voxel.
+void assign_nearest(const geometry::ImageGeometry& g, const std::vector<std::int32_t>& vox,
+                    const detail::PointIndex& index, const std::vector<std::int32_t>& cl,
+                    std::vector<std::int32_t>& owner) {
+  const double edge = std::min({g.spacing.x, g.spacing.y, g.spacing.z});
+  const int B = std::max(1, int(std::lround(kBrickLength / edge)));
+  const std::int64_t nv = std::int64_t(vox.size());
+  if (B == 1) {
+#pragma omp parallel for schedule(static)
+    for (std::int64_t n = 0; n < nv; ++n)
+      owner[std::size_t(n)] = cl[std::size_t(index.nearest(detail::voxel_centre(g, std::size_t(vox[std::size_t(n)]))))];
+    return;
+  }
+  const std::size_t nx = std::size_t(g.size[0]), ny = std::size_t(g.size[1]);
+  const std::size_t bx = (nx + B - 1) / B, by = (ny + B - 1) / B, bz = (std::size_t(g.size[2]) + B - 1) / B;
+  auto brick_of = [&](std::size_t v) {
+    return ((v / (nx * ny)) / B * by + ((v / nx) % ny) / B) * bx + (v % nx) / B;
+  };
+  // Counting sort of the voxels by brick (stable: ascending within a brick).
+  std::vector<std::int32_t> first(bx * by * bz + 1, 0);
+  for (std::int32_t v : vox) ++first[brick_of(std::size_t(v)) + 1];
+  for (std::size_t b = 1; b < first.size(); ++b) first[b] += first[b - 1];
+  std::vector<std::int32_t> order(vox.size());
+  {
+    std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
+    for (std::int64_t n = 0; n < nv; ++n) order[std::size_t(fill[brick_of(std::size_t(vox[std::size_t(n)]))]++)] = std::int32_t(n);
+  }
+  std::vector<std::int64_t> bricks;  // non-empty bricks
+  for (std::size_t b = 0; b + 1 < first.size(); ++b)
+    if (first[b + 1] > first[b]) bricks.push_back(std::int64_t(b));
+  const double r = 0.5 * norm(g.position(B - 1, B - 1, B - 1) - g.position(0, 0, 0));
+#pragma omp parallel
+  {
+    std::vector<std::uint32_t> cand;
+    std::vector<std::pair<std::uint32_t, double>> scratch;
+#pragma omp for schedule(dynamic, 64)
+    for (std::int64_t q = 0; q < std::int64_t(bricks.size()); ++q) {
+      const auto b = std::size_t(bricks[std::size_t(q)]);
+      const std::size_t ib = b % bx, jb = (b / bx) % by, kb = b / (bx * by);
+      const double h = 0.5 * (B - 1);
+      const Vec3 c = g.position(double(ib * B) + h, double(jb * B) + h, double(kb * B) + h);
+      double d2 = 0;
+      index.nearest(c, d2);
+      index.within(c, std::sqrt(d2) + 2 * r, cand, scratch);
+      for (std::int32_t e = first[b]; e < first[b + 1]; ++e) {
+        const auto n = std::size_t(order[std::size_t(e)]);
+        const Vec3 p = detail::voxel_centre(g, std::size_t(vox[n]));
+        double best = 1e300;
+        std::uint32_t bi = cand.front();
+        for (std::uint32_t k : cand) {
+          const Vec3 d = index.point(k) - p;
+          const double dd = dot(d, d);
+          if (dd < best) best = dd, bi = k;
+        }
+        owner[n] = cl[bi];
+      }
+    }
+  }
+}
+
+}  // namespace
+
 std::int32_t build_clusters(AirwayTree& t, const geometry::Subject& s) {
   const std::int32_t n = t.airway_count();
   const auto& g = s.image.geometry;
@@ -41,9 +114,7 @@ std::int32_t build_clusters(AirwayTree& t, const geometry::Subject& s) {
     const detail::PointIndex index(std::move(ends));
     auto& own = owner[l];
     own.resize(vox.size());
-    const std::int64_t nv = std::int64_t(vox.size());
-#pragma omp parallel for schedule(static)
-    for (std::int64_t i = 0; i < nv; ++i) own[i] = cl[index.nearest(detail::voxel_centre(g, std::size_t(vox[i])))];
+    assign_nearest(g, vox, index, cl, own);
     for (std::int32_t c : own) ++count[c];
   }
   // Clusters without a voxel share the voxel their terminal ends in.

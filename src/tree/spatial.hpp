@@ -1,6 +1,7 @@
 #pragma once
 /// Internal helpers of the tree stage: lobe voxel lists and a nearest-point index (nanoflann k-d tree,
 /// Blanco & Rai 2014). Not part of the stage's public interface.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -46,12 +47,27 @@ class PointIndex {
   std::size_t size() const { return cloud_.points.size(); }
   /// Index of the point nearest to q; @pre size() > 0.
   std::int32_t nearest(const Vec3& q) const {
+    double d2 = 0;
+    return nearest(q, d2);
+  }
+  /// Same, and its squared distance [m^2] in `d2`.
+  std::int32_t nearest(const Vec3& q, double& d2) const {
     const double query[3] = {q.x, q.y, q.z};
     std::uint32_t idx = 0;
-    double d2 = 0;
     index_->knnSearch(query, 1, &idx, &d2);
     return std::int32_t(idx);
   }
+  /// Indices of the points within `radius` [m] of q (closed ball), ascending, into `out`.
+  void within(const Vec3& q, double radius, std::vector<std::uint32_t>& out,
+              std::vector<std::pair<std::uint32_t, double>>& scratch) const {
+    const double query[3] = {q.x, q.y, q.z};
+    scratch.clear();
+    index_->radiusSearch(query, radius * radius * (1 + 1e-12), scratch, nanoflann::SearchParams(32, 0, false));
+    out.clear();
+    for (const auto& m : scratch) out.push_back(m.first);
+    std::sort(out.begin(), out.end());
+  }
+  const Vec3& point(std::size_t i) const { return cloud_.points[i]; }
 
  private:
   struct Cloud {

@@ -11,7 +11,8 @@
 ///    point; point arrays fate (1 wall, 2 carina, 3 alveolar: particles::Fate), diameter_m, mass_kg,
 ///    airway, cluster.
 ///  - spect_density_ng.nii.gz, spect_blurred_ng.nii.gz: deposited mass per voxel in nanograms
-///    (1e-12 kg), unblurred and blurred to the SPECT resolution, on the subject's grid.
+///    (1e-12 kg), unblurred and blurred to the SPECT resolution, on the SPECT grid (analysis/spect.hpp:
+///    blocks of subject voxels of about analysis.spect_voxel_mm, in the subject's frame).
 #include <filesystem>
 #include <vector>
 

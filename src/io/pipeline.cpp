@@ -17,6 +17,7 @@
 #include "core/mpi.hpp"
 #include "core/progress.hpp"
 #include "core/timer.hpp"
+#include "core/units.hpp"
 #include "flow/breathing.hpp"
 #include "flow/solve_flow.hpp"
 #include "geometry/build_subject.hpp"
@@ -209,7 +210,10 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   sw = Stopwatch();
   const std::uint64_t pseed = cfg.particles.seed ? cfg.particles.seed : cfg.run.seed;
   const auto breaths = breaths_of(flow_opts);
+  Progress aerosol_progress("drawing the aerosol", 1);  // shown only on a terminal, after 1 s
   const auto all = aerosol::make_particles(cfg.aerosol, cfg.particles.seeding_rate, breaths, pseed, cfg.particles.count);
+  aerosol_progress.advance();
+  aerosol_progress.finish();
   timings["aerosol"] = sw.seconds();
 
   // Stage 5: particles. With MPI, each rank tracks a contiguous block of particle ids; random streams
@@ -258,6 +262,15 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   analysis::check_mass_balance(dep);
   progress.advance();
   const auto spect = analysis::simulate_spect(subject, airways, outcomes, cfg.analysis);
+  {
+    const auto& sg = spect.grid;
+    const double mm = units::kMillimetre;
+    manifest["spect"] = {{"grid_size", sg.size},
+                         {"voxel_size_mm", {sg.spacing.x / mm, sg.spacing.y / mm, sg.spacing.z / mm}},
+                         {"origin_mm", {sg.origin.x / mm, sg.origin.y / mm, sg.origin.z / mm}},
+                         {"fwhm_mm", spect.fwhm / mm},
+                         {"placed_mass_ng", spect.placed_mass * kNanogramsPerKilogram}};
+  }
   progress.advance();
   auto dj = deposition_json(dep);
   for (auto& [k, v] : dj.items()) manifest[k] = v;

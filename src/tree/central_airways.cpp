@@ -173,9 +173,9 @@ constexpr MainBronchusRange kAdultRange[2] = {
     {{kAdultLeftMainLength[0], kAdultLeftMainLength[1]}, {kAdultLeftMainAngle[0], kAdultLeftMainAngle[1]},
      "tree.left_main"}};
 
-/// The medial surfaces of the two lungs around the carina (see central_airways.hpp, "Carina"): per
-/// (y, z) cell of one voxel edge within the band, the right lung's medial-most and the left lung's
-/// medial-most voxel; medians over the cells where both lungs are present.
+/// The medial surfaces of the two lungs around the carina (central_airways.hpp, "carina"): per (y, z)
+/// cell of edge `cell` within the band, the right lung's medial-most and the left lung's medial-most
+/// point; medians over the cells where both lungs are present.
 struct MedialSurfaces {
   double right_x = 0, left_x = 0, midline_x = 0;
   int cells = 0;  // (y, z) cells with both lungs; 0 = none found
@@ -229,8 +229,9 @@ std::string main_bronchus_conflict(const geometry::LabelImage& image, const Vec3
   const double len = norm(d);
   const auto& g = image.geometry;
   bool entered = false;
-  for (double t = 0; t <= len; t += step) {
-    const Vec3 p = from + d * (std::min(t, len) / len);
+  const int n = std::max(1, int(std::ceil(len / step)));
+  for (int m = 0; m <= n; ++m) {  // both ends included
+    const Vec3 p = from + d * (double(m) / n);
     const Vec3 c = g.continuous_index(p);
     if (!g.inside(int(std::lround(c.x)), int(std::lround(c.y)), int(std::lround(c.z))))
       return fmt::format("it leaves the image at {}", mm(p));

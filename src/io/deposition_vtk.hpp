@@ -14,7 +14,8 @@
 ///    particle); point arrays time_s (Float32), particle (outcome index), place (airway id, or
 ///    -(cluster + 2) in the acinus).
 ///  - spect_density_ng.nii.gz, spect_blurred_ng.nii.gz: deposited mass per voxel in nanograms
-///    (1e-12 kg), unblurred and blurred to the SPECT resolution, on the subject's grid.
+///    (1e-12 kg), unblurred and blurred to the SPECT resolution, on the SPECT grid (analysis/spect.hpp:
+///    blocks of subject voxels of about analysis.spect_voxel_mm, in the subject's frame).
 #include <filesystem>
 #include <vector>
 

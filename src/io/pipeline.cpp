@@ -218,7 +218,11 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   const geometry::Subject& subject = res.subject = geometry::build_subject(cfg.subject);
   timings["subject"] = sw.seconds();
   manifest["subject"] = subject_json(subject);
-  if (write) write_subject_outputs(info.out_dir, subject);
+  if (write) {
+    Progress progress("writing the subject's images", 1);  // shown only on a terminal, after 1 s
+    write_subject_outputs(info.out_dir, subject);
+    progress.advance();
+  }
   spdlog::info("subject: {:.0f} mL of lung ({}) in {:.2f} s", manifest["subject"]["total_volume_mL"].get<double>(),
                cfg.as_written["subject"]["source"].get<std::string>(), timings["subject"].get<double>());
   if (last == LastStage::Subject) return finish();
@@ -282,7 +286,10 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   // Stage 4: aerosol.
   sw = Stopwatch();
   const std::uint64_t pseed = particle_seed(cfg);
+  Progress aerosol_progress("drawing the aerosol", 1);  // shown only on a terminal, after 1 s
   const auto all = inhaled_particles(cfg, flow_opts);
+  aerosol_progress.advance();
+  aerosol_progress.finish();
   timings["aerosol"] = sw.seconds();
 
   // Stage 5: particles. With MPI, each rank tracks a contiguous block of particle ids; random streams
@@ -319,6 +326,7 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
 
   // Stage 6: analysis and outputs.
   sw = Stopwatch();
+  Progress progress("analysis and outputs", 6);  // shown only on a terminal, after 1 s
   analysis::DepositionReport& dep = res.deposition = analysis::analyse_deposition(subject, airways, outcomes, cfg.analysis);
   analysis::check_mass_balance(dep);
   const auto windows = analysis::breath_windows(flow);
@@ -326,13 +334,27 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
     spdlog::warn("analysis.steady_state_breaths = {}: the flow has {} breath(s); all of them are pooled",
                  cfg.analysis.steady_state_breaths, windows.size());
   dep.per_breath = analysis::breath_deposition(outcomes, windows, cfg.analysis.steady_state_breaths);
+  progress.advance();
   const auto analysis_sections = analysis_summary(dep, outcomes);
   for (const auto& [k, v] : analysis_sections.items()) manifest[k] = v;
   if (write) {
     const auto spect = analysis::simulate_spect(subject, airways, outcomes, cfg.analysis);
+    {
+      const auto& sg = spect.grid;
+      const double mm = units::kMillimetre;
+      manifest["spect"] = {{"grid_size", sg.size},
+                           {"voxel_size_mm", {sg.spacing.x / mm, sg.spacing.y / mm, sg.spacing.z / mm}},
+                           {"origin_mm", {sg.origin.x / mm, sg.origin.y / mm, sg.origin.z / mm}},
+                           {"fwhm_mm", spect.fwhm / mm},
+                           {"placed_mass_ng", spect.placed_mass * kNanogramsPerKilogram}};
+    }
+    progress.advance();
     write_deposition_tables(out, dep, airways);
+    progress.advance();
     write_deposition_vtk(out, airways, dep, outcomes, &flow);
+    progress.advance();
     write_spect_images(out, spect);
+    progress.advance();
     // Trajectories are recorded on the rank that tracked the particle; written for single-process runs.
     if (outcomes.trajectories.size() > 0)
       write_vtp((out / "trajectories.vtp").string(), trajectories_polydata(outcomes.trajectories));
@@ -346,6 +368,8 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
     rin.deposition = &dep;
     write_report((out / "report.html").string(), report_data(rin));
   }
+  progress.advance();
+  progress.finish();
   timings["analysis"] = sw.seconds();
   if (!info.quiet) std::fputs(terminal_summary(dep).c_str(), stdout);
   auto manifest_out = finish();

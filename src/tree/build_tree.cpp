@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/progress.hpp"
 #include "core/timer.hpp"
 #include "core/units.hpp"
 #include "tree/clusters.hpp"
@@ -22,6 +23,7 @@ AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts,
                       const CentralAirways* imported, const CentrelineImportReport* import_report) {
   const Stopwatch total;
   opts.validate();
+  Progress progress("building the airway tree", 5);  // shown only on a terminal, after 1 s
   TreeStats st;
   st.seed = seed;
   st.threads = omp_get_max_threads();
@@ -43,12 +45,14 @@ AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts,
   st.central_source = central.source;
   st.central_airways = central.airway_count();
   st.central_time_s = sw.seconds();
+  progress.advance();
 
   sw = Stopwatch();
   const SeedPoints seeds = make_seeds(subject, opts.cluster_volume, seed);
   for (int l = 0; l < 5; ++l) st.seeds_per_lobe[l] = seeds.count(l);
   st.seeds = seeds.total();
   st.seeding_time_s = sw.seconds();
+  progress.advance();
 
   sw = Stopwatch();
   GrowthResult grown = grow_airways(central, subject, seeds, opts);
@@ -62,6 +66,7 @@ AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts,
   st.seeds_orphaned_containment = grown.seeds_orphaned_containment;
   st.seeds_orphaned_length = grown.seeds_orphaned_length;
   st.growing_time_s = sw.seconds();
+  progress.advance();
 
   sw = Stopwatch();
   AirwayTree tree = std::move(grown.tree);
@@ -76,10 +81,12 @@ AirwayTree build_tree(const geometry::Subject& subject, const TreeOptions& opts,
     st.diameter_order = opts.diameter_order == DiameterOrder::Horsfield ? "horsfield" : "strahler";
   }
   st.diameters_time_s = sw.seconds();
+  progress.advance();
 
   sw = Stopwatch();
   st.shared_voxel_clusters = build_clusters(tree, subject);
   st.clusters_time_s = sw.seconds();
+  progress.advance();
 
   check_invariants(tree);
   st.growth_time_s = total.seconds();
@@ -248,6 +255,11 @@ nlohmann::json tree_stats_json(const AirwayTree& t, const TreeStats& st, const g
     j["central"]["right_main_angle_deg"] = round_to(st.fit.right_main_angle / kDegree, 2);
     j["central"]["left_main_length_mm"] = round_to(st.fit.left_main_length / kMillimetre, 2);
     j["central"]["left_main_angle_deg"] = round_to(st.fit.left_main_angle / kDegree, 2);
+    j["central"]["midline_x_mm"] = round_to(st.fit.midline_x / kMillimetre, 2);
+    j["central"]["medial_surface_x_mm"] = {{"right", round_to(st.fit.right_medial_x / kMillimetre, 2)},
+                                           {"left", round_to(st.fit.left_medial_x / kMillimetre, 2)}};
+    j["central"]["main_bronchi_in_adult_range"] = st.fit.main_bronchi_adult;
+    j["central"]["main_bronchi_note"] = st.fit.note;
   }
   j["growth_time_s"] = round_to(st.growth_time_s, 4);
   j["time_s"] = {{"central", round_to(st.central_time_s, 4)},   {"seeds", round_to(st.seeding_time_s, 4)},

@@ -110,8 +110,7 @@ std::shared_ptr<DepositionData> analyse(const CaseObject& c, const std::shared_p
   return run_stage("analysis", threads, progress, [&] {
     auto d = std::make_shared<DepositionData>();
     d->particles = particles;
-    d->report = analysis::analyse_deposition(subject->subject, tree->tree, particles->outcomes, cfg.analysis);
-    analysis::check_mass_balance(d->report);
+    d->report = io::deposition_report(cfg, subject->subject, tree->tree, particles->flow->solution, particles->outcomes);
     d->summary = io::analysis_summary(d->report, particles->outcomes);
     return d;
   });

@@ -172,6 +172,19 @@ nlohmann::json particles_summary(const aerosol::InhaledParticles& all, const par
           {"ranks", ranks}};
 }
 
+analysis::DepositionReport deposition_report(const config::CaseConfig& cfg, const geometry::Subject& subject,
+                                             const tree::AirwayTree& tree, const flow::FlowSolution& flow,
+                                             const particles::Outcomes& outcomes) {
+  auto dep = analysis::analyse_deposition(subject, tree, outcomes, cfg.analysis);
+  analysis::check_mass_balance(dep);
+  const auto windows = analysis::breath_windows(flow);
+  if (cfg.analysis.steady_state_breaths > int(windows.size()))
+    spdlog::warn("analysis.steady_state_breaths = {}: the flow has {} breath(s); all of them are pooled",
+                 cfg.analysis.steady_state_breaths, windows.size());
+  dep.per_breath = analysis::breath_deposition(outcomes, windows, cfg.analysis.steady_state_breaths);
+  return dep;
+}
+
 std::string outcome_hash_hex(const particles::Outcomes& outcomes) { return fmt::format("{:016x}", outcome_hash(outcomes)); }
 
 nlohmann::json analysis_summary(const analysis::DepositionReport& dep, const particles::Outcomes& outcomes) {
@@ -327,13 +340,7 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   // Stage 6: analysis and outputs.
   sw = Stopwatch();
   Progress progress("analysis and outputs", 6);  // shown only on a terminal, after 1 s
-  analysis::DepositionReport& dep = res.deposition = analysis::analyse_deposition(subject, airways, outcomes, cfg.analysis);
-  analysis::check_mass_balance(dep);
-  const auto windows = analysis::breath_windows(flow);
-  if (cfg.analysis.steady_state_breaths > int(windows.size()))
-    spdlog::warn("analysis.steady_state_breaths = {}: the flow has {} breath(s); all of them are pooled",
-                 cfg.analysis.steady_state_breaths, windows.size());
-  dep.per_breath = analysis::breath_deposition(outcomes, windows, cfg.analysis.steady_state_breaths);
+  const analysis::DepositionReport& dep = res.deposition = deposition_report(cfg, subject, airways, flow, outcomes);
   progress.advance();
   const auto analysis_sections = analysis_summary(dep, outcomes);
   for (const auto& [k, v] : analysis_sections.items()) manifest[k] = v;

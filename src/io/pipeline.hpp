@@ -98,6 +98,12 @@ aerosol::InhaledParticles inhaled_particles(const config::CaseConfig& cfg, const
 nlohmann::json particles_summary(const aerosol::InhaledParticles& inhaled, const particles::TrackReport& report,
                                  int ranks);
 
+/// Stage 6's figures: analysis::analyse_deposition, the mass-balance check and the per-breath deposition
+/// (from the flow's breaths; analysis.steady_state_breaths), as run_pipeline computes them.
+analysis::DepositionReport deposition_report(const config::CaseConfig& cfg, const geometry::Subject& subject,
+                                             const tree::AirwayTree& tree, const flow::FlowSolution& flow,
+                                             const particles::Outcomes& outcomes);
+
 /// summary.json's outcome_hash: 16 hex digits of the FNV-1a hash of every outcome array.
 std::string outcome_hash_hex(const particles::Outcomes& outcomes);
 

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <deque>
+#include <map>
 
 #include "core/error.hpp"
 #include "core/log.hpp"

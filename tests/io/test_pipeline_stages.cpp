@@ -48,7 +48,7 @@ TEST(PipelineStages, StagesOneByOneEqualThePipeline) {
   particles::TrackReport report;
   const auto outcomes = particles::track_particles(airways, flow, inhaled, cfg.particles, subject.gravity,
                                                    particle_seed(cfg), &report);
-  const auto dep = analysis::analyse_deposition(subject, airways, outcomes, cfg.analysis);
+  const auto dep = deposition_report(cfg, subject, airways, flow, outcomes);
   const auto sections = analysis_summary(dep, outcomes);
   for (const char* key : {"deposition", "mass_balance", "regions", "outcome_hash"}) EXPECT_EQ(sections[key], manifest[key]) << key;
   const auto ps = particles_summary(inhaled, report, 1);

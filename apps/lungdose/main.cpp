@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "config/load.hpp"
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/mpi.hpp"
@@ -48,6 +49,7 @@ struct MpiSession {
 
 int main(int argc, char** argv) {
   const MpiSession mpi_session(&argc, &argv);
+  lungdose::install_interrupt_cleanup();  // SIGINT/SIGTERM remove uncommitted temporary files
   CLI::App app{"lungdose: where an inhaled aerosol deposits in a person's lungs"};
   app.set_version_flag("--version", std::string("lungdose ") + LUNGDOSE_VERSION);
   app.require_subcommand(1);

@@ -30,7 +30,7 @@ SizeTable resolved_table(const AerosolOptions& o) {
   }
   LD_CHECK_INPUT(!o.size_table_file.empty(),
                  "aerosol.size_table = \"\": required when aerosol.distribution = \"table\" (a CSV file)");
-  return read_size_table(o.size_table_file);
+  throw InputError(fmt::format("aerosol.size_table = \"{}\": the table has not been read (io::load_case_tables)", o.size_table_file));
 }
 
 /// Cumulative sampling weights of the table (mass or number fractions).

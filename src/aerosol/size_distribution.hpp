@@ -4,7 +4,7 @@
 ///    log-normal with the same GSD; Hatch & Choate (1929): the median of the q-th moment distribution
 ///    is CMD exp(q ln^2 GSD), so MMD = CMD exp(3 ln^2 GSD) and the diameter of average mass is
 ///    CMD exp(1.5 ln^2 GSD).
-///  - A discrete size table (aerodynamic diameter, mass fraction), read from CSV.
+///  - A discrete size table (aerodynamic diameter, mass fraction); src/io/input_tables.hpp reads it from CSV.
 #include <string>
 #include <string_view>
 
@@ -27,18 +27,8 @@ double average_mass_diameter_from_mass_median(double mmd, double gsd);
 /// One draw of a log-normal: median * GSD^z with z a standard normal from `rng` (two uniform draws).
 double sample_lognormal(double median, double gsd, Rng& rng);
 
-/// Parse a size table. CSV with a header naming the columns `diameter_um` (aerodynamic diameter in
-/// micrometres) and `mass_fraction` (any non-negative weights, normalised here); '#' starts a comment.
-/// Throws InputError (source:line: reason) on a missing column, a bad number, a diameter <= 0, a
-/// negative fraction, or fractions that sum to 0.
-/// @param source  file name for messages
-SizeTable parse_size_table(std::string_view csv_text, std::string_view source);
-
-/// Read and parse a size table file (see parse_size_table). Throws InputError if it cannot be read.
-SizeTable read_size_table(const std::string& path);
-
-/// Check a table: same lengths, diameters > 0 and finite, fractions >= 0 and finite with a positive
-/// sum. Throws InputError naming `source` and the first bad row.
+/// Check a table: same lengths, diameters in (0, 100] um, fractions >= 0 and finite with a positive
+/// and finite sum. Throws InputError naming `source` and the first bad row.
 void check_size_table(const SizeTable& table, std::string_view source);
 
 }  // namespace lungdose::aerosol

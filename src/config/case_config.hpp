@@ -17,6 +17,8 @@ namespace lungdose::config {
 struct RunOptions {
   std::uint64_t seed = 1;     ///< master seed of every random stream
   std::string name;           ///< case name (reports, folder names)
+  /// Memory limit of the run [bytes], >= 0; 0 = the default of core/memory.hpp (80 % of the machine's).
+  double max_memory = 0;
 };
 
 struct CaseConfig {

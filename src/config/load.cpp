@@ -1,6 +1,9 @@
 #include "config/load.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -131,8 +134,17 @@ std::optional<Value> convert(const KeySpec& k, const toml::node& n, std::string&
 }
 
 bool in_range(const KeySpec& k, const Value& v, std::string& reason) {
-  if (k.type == KeyType::Real || k.type == KeyType::Integer) {
-    const double x = k.type == KeyType::Real ? std::get<double>(v) : double(std::get<std::int64_t>(v));
+  if (k.type == KeyType::Integer) {
+    // Compare as integers: above 2^53 a double cannot tell 2^62 + 1 from 2^62. The bounds of an
+    // integer key are integers, exact in a double; +-inf and anything beyond int64 mean no bound.
+    const std::int64_t x = std::get<std::int64_t>(v);
+    auto below_min = [&] { return k.min > -9.2e18 && (k.min_exclusive ? x <= std::int64_t(k.min) : x < std::int64_t(k.min)); };
+    auto above_max = [&] { return k.max < 9.2e18 && (k.max_exclusive ? x >= std::int64_t(k.max) : x > std::int64_t(k.max)); };
+    if (below_min() || above_max()) { reason = "outside the valid range"; return false; }
+    return true;
+  }
+  if (k.type == KeyType::Real) {
+    const double x = std::get<double>(v);
     const bool lo_ok = k.min_exclusive ? x > k.min : x >= k.min;
     const bool hi_ok = k.max_exclusive ? x < k.max : x <= k.max;
     if (!lo_ok || !hi_ok) { reason = "outside the valid range"; return false; }
@@ -178,6 +190,59 @@ CaseConfig apply_defaults(std::map<std::string, Value>& values) {
 
 }  // namespace
 
+void check_toml_nesting(std::string_view text, const std::string& source) {
+  // A light lexer: strings and comments are skipped; outside them, the longest chain of key parts
+  // joined by dots (a.b.c = 3 parts; a float like 1.5 makes 2) and the deepest nesting of [ and {.
+  int line = 1, depth = 0, chain = 0;
+  bool after_part = false, after_dot = false;
+  auto too_deep = [&](const char* what) {
+    throw InputError(fmt::format("{}:{}: {} more than {} deep (case keys have at most 3 parts); the file cannot be a case", source, line,
+                                 what, kMaxTomlNesting));
+  };
+  auto part = [&] {
+    chain = after_dot ? chain + 1 : 1;
+    after_part = true;
+    after_dot = false;
+    if (chain > kMaxTomlNesting) too_deep("a dotted key or table name nested");
+  };
+  auto reset = [&] { chain = 0, after_part = after_dot = false; };
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      reset();
+    } else if (c == '#') {
+      while (i + 1 < n && text[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      const bool multi = i + 2 < n && text[i + 1] == c && text[i + 2] == c;
+      i += multi ? 3 : 1;
+      for (; i < n; ++i) {
+        if (text[i] == '\n') ++line;
+        if (c == '"' && text[i] == '\\') { ++i; continue; }  // escapes exist in basic strings only
+        if (text[i] == c && (!multi || (i + 2 < n && text[i + 1] == c && text[i + 2] == c))) break;
+        if (!multi && text[i] == '\n') break;
+      }
+      if (multi) i += 2;
+      part();
+    } else if (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') {
+      while (i + 1 < n && (std::isalnum(static_cast<unsigned char>(text[i + 1])) || text[i + 1] == '_' || text[i + 1] == '-')) ++i;
+      part();
+    } else if (c == '.') {
+      if (after_part) after_dot = true, after_part = false;
+      else reset();
+    } else if (c == ' ' || c == '\t') {
+    } else {
+      reset();
+      if (c == '[' || c == '{') {
+        if (++depth > kMaxTomlNesting) too_deep("arrays or inline tables nested");
+      } else if ((c == ']' || c == '}') && depth > 0) {
+        --depth;
+      }
+    }
+  }
+}
+
 std::string suggest_key(const std::string& unknown) {
   std::string best;
   std::size_t best_d = std::string::npos;
@@ -202,6 +267,7 @@ CaseConfig load_case_text(const std::string& toml_text, const std::string& file_
   CaseConfig cfg = apply_defaults(values);
 
   toml::table root;
+  check_toml_nesting(toml_text, file_name);  // toml++ recurses once per level: bound the depth before parsing
   try {
     root = toml::parse(toml_text, file_name);
   } catch (const toml::parse_error& e) {
@@ -222,6 +288,7 @@ CaseConfig load_case_text(const std::string& toml_text, const std::string& file_
     std::string key = o.substr(0, eq), text = o.substr(eq + 1);
     key.erase(key.find_last_not_of(" \t") + 1);
     toml::table t;
+    check_toml_nesting(text, "--set " + key);
     try {
       t = toml::parse("v = " + text);
     } catch (const toml::parse_error&) {
@@ -286,17 +353,23 @@ CaseConfig load_case_text(const std::string& toml_text, const std::string& file_
 
 CaseConfig load_case(const std::string& path, const std::vector<std::string>& overrides) {
   if (path.empty()) return load_case_text(default_case_toml(), "<default case>", overrides);
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st)) throw InputError(fmt::format("{}: cannot open case file: file not found", path));
+  if (std::filesystem::is_directory(st)) throw InputError(fmt::format("{}: is a directory, not a case file (TOML)", path));
+  errno = 0;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open case file (does it exist?)", path));
+  if (!in) throw InputError(fmt::format("{}: cannot open case file: {}", path, errno ? std::strerror(errno) : "unknown error"));
   std::ostringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw InputError(fmt::format("{}: cannot read case file", path));
   auto cfg = load_case_text(ss.str(), path, overrides);
   const auto dir = std::filesystem::absolute(path).parent_path().string();
   cfg.subject.case_dir = dir;
   cfg.tree.case_dir = dir;
-  cfg.flow.case_dir = dir;
   // Files named in the case resolve against the case file's folder.
-  for (std::string* f : {&cfg.aerosol.size_table_file, &cfg.particles.bifurcation_table_file})
+  for (std::string* f : {&cfg.aerosol.size_table_file, &cfg.particles.bifurcation_table_file, &cfg.flow.breathing.table_file,
+                         &cfg.flow.mechanics.cluster_field_file})
     if (!f->empty() && std::filesystem::path(*f).is_relative()) *f = (std::filesystem::path(dir) / *f).string();
   cfg.source_file = path;
   return cfg;

@@ -2,6 +2,7 @@
 /// Reading and validating case files. Validation happens before any computation and reports every
 /// problem at once, one per line: `file:line: key = value: reason (valid range, unit)`.
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "config/case_config.hpp"
@@ -21,6 +22,14 @@ CaseConfig load_case_text(const std::string& toml_text, const std::string& file_
 CaseConfig load_case(const std::string& path, const std::vector<std::string>& overrides = {});
 /// The default case with every schema default (no file).
 CaseConfig default_case();
+
+/// Deepest nesting a case or study file may have: key parts joined by dots, and arrays or inline
+/// tables inside each other. toml++ parses each level by recursion, so a file nested 100,000 deep
+/// overflows the stack; case keys have at most 3 parts.
+inline constexpr int kMaxTomlNesting = 64;
+/// Throws InputError "source:line: ... nested more than 64 deep ..." when the TOML text nests deeper.
+/// Run before toml::parse.
+void check_toml_nesting(std::string_view text, const std::string& source);
 
 /// Closest schema key to an unknown one (for "did you mean"), or "" when none is close.
 std::string suggest_key(const std::string& unknown);

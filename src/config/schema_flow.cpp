@@ -121,7 +121,7 @@ void add_flow_keys(Schema& s) {
   s.keys.push_back(string_key("flow.cluster_field_file", "",
                               "Optional CSV cluster_id,E_factor[,eta_factor] of per-cluster multipliers; relative to the case file",
                               [](CaseConfig& c) -> std::string& { return c.flow.mechanics.cluster_field_file; }));
-  s.keys.push_back(positive_key("flow.time_step_ms", "ms", kMillisecond, 1000, 5,
+  s.keys.push_back(real_key("flow.time_step_ms", "ms", kMillisecond, 1e-3, 1000, 5,
                                 "Largest backward-Euler time step (phase boundaries are always step ends)",
                                 [](CaseConfig& c) -> double& { return c.flow.solver.time_step; }));
   s.keys.push_back(int_key("flow.output_every", 1, 1000, 1,

@@ -13,8 +13,6 @@
 ///  - Table: piecewise-linear Q(t) through (time, flow) rows (exact trapezoid integral).
 /// Several breaths follow each other with the period above (constant flow: 60/rate, an end-expiratory
 /// pause fills the rest; table: the table's last time).
-#include <string>
-#include <string_view>
 #include <vector>
 
 #include "flow/options.hpp"
@@ -66,10 +64,5 @@ class BreathingPattern {
 /// S(x) = int_0^x s = (x - sin(pi x) / pi) / 2 (S(1) = 1/2).
 double ramp_shape(double x);
 double ramp_integral(double x);
-
-/// Parse a breathing table: CSV with the header `time_s,flow_mL_per_s`, '#' comment lines allowed.
-/// Converts to SI. Throws InputError "source:line: ..." on malformed rows; checks monotone time.
-void parse_flow_table_csv(std::string_view text, const std::string& source, std::vector<double>& time,
-                          std::vector<double>& flow);
 
 }  // namespace lungdose::flow

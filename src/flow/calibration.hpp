@@ -83,9 +83,4 @@ geometry::Posture posture_of(const Vec3& gravity);
 Calibration calibrate(const tree::AirwayTree& tree, const geometry::Subject& subject, const MechanicsOptions& options,
                       ClusterMechanics* clusters = nullptr);
 
-/// Parse a per-cluster field file: CSV with the header `cluster_id,E_factor` or
-/// `cluster_id,E_factor,eta_factor`; clusters not listed keep 1. Throws InputError "source:line: ...".
-void parse_cluster_field_csv(std::string_view text, const std::string& source, std::int32_t cluster_count,
-                             std::vector<double>& elastance_factor, std::vector<double>& damping_factor);
-
 }  // namespace lungdose::flow

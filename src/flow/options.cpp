@@ -48,8 +48,13 @@ void FlowOptions::validate() const {
   need(b.breaths_per_min > 0, "breathing.breaths_per_min", b.breaths_per_min, 1, "> 0", "1/min");
   need(b.number_of_breaths >= 1, "breathing.number_of_breaths", b.number_of_breaths, 1, ">= 1", "count");
   need(b.muscle_pressure >= 0, "breathing.muscle_pressure_cmH2O", b.muscle_pressure, kCmH2O, ">= 0 (0 = automatic)", "cmH2O");
-  if (b.pattern == BreathingPatternKind::Table && b.table_time.empty() && b.table_file.empty())
-    p.push_back("breathing.table_file = \"\": required when breathing.pattern = \"table\" (a CSV file time_s,flow_mL_per_s)");
+  if (b.pattern == BreathingPatternKind::Table && b.table_time.empty())
+    p.push_back(b.table_file.empty()
+                    ? std::string("breathing.table_file = \"\": required when breathing.pattern = \"table\" (a CSV file time_s,flow_mL_per_s)")
+                    : fmt::format("breathing.table_file = \"{}\": the table has not been read (io::load_case_tables)", b.table_file));
+  if (!mechanics.cluster_field_file.empty() && mechanics.cluster_elastance_factor.empty() && mechanics.cluster_damping_factor.empty())
+    p.push_back(fmt::format("flow.cluster_field_file = \"{}\": the file has not been read (io::load_cluster_field)",
+                            mechanics.cluster_field_file));
   need(gas.density > 0, "flow.air_density_kg_per_m3", gas.density, 1, "> 0", "kg/m^3");
   need(gas.viscosity > 0, "flow.air_viscosity_Pa_s", gas.viscosity, 1, "> 0", "Pa s");
   const auto& m = mechanics;
@@ -86,7 +91,7 @@ void FlowOptions::validate() const {
       break;
     }
   const auto& s = solver;
-  need(s.time_step > 0, "flow.time_step_ms", s.time_step, kMillisecond, "> 0", "ms");
+  need(s.time_step >= 1e-3 * kMillisecond, "flow.time_step_ms", s.time_step, kMillisecond, ">= 0.001", "ms");
   need(s.output_every >= 1, "flow.output_every", s.output_every, 1, ">= 1", "steps");
   need(s.newton_tolerance > 0, "flow.newton_tolerance_Pa", s.newton_tolerance, 1, "> 0", "Pa");
   need(s.newton_max_iterations >= 1, "flow.newton_max_iterations", s.newton_max_iterations, 1, ">= 1", "count");

@@ -52,8 +52,8 @@ struct BreathingOptions {
   /// the breath inhales tidal_volume (a few passes of the time loop). The muscle pressure follows the
   /// pattern's volume curve, p_mus(t) = amplitude V_pattern(t) / V_T.
   double muscle_pressure = 0;
-  std::string table_file;              ///< CSV time_s,flow_mL_per_s for pattern = Table (resolved against case_dir)
-  std::vector<double> table_time;      ///< [s] strictly increasing from 0 (filled from table_file when empty)
+  std::string table_file;              ///< CSV time_s,flow_mL_per_s for pattern = Table (read by src/io/input_tables.hpp)
+  std::vector<double> table_time;      ///< [s] strictly increasing from 0 (the data of table_file)
   std::vector<double> table_flow;      ///< [m^3/s] trachea flow at table_time, inhalation > 0
 };
 
@@ -79,8 +79,8 @@ struct MechanicsOptions {
   double region_elastance_factor = 1.0;   ///< elastance multiplier of clusters with cluster_region != 0, > 0
   double region_damping_factor = 1.0;     ///< damping multiplier of clusters with cluster_region != 0, > 0
   std::array<double, 5> lobe_elastance_factor{1, 1, 1, 1, 1};  ///< per lobe RUL..LLL, > 0
-  std::string cluster_field_file;      ///< optional CSV cluster_id,E_factor[,eta_factor] (resolved against case_dir)
-  /// Per-cluster elastance / damping multipliers (empty = 1); filled from cluster_field_file when empty.
+  std::string cluster_field_file;      ///< optional CSV cluster_id,E_factor[,eta_factor] (read by src/io/input_tables.hpp)
+  /// Per-cluster elastance / damping multipliers (empty = 1): the data of cluster_field_file.
   std::vector<double> cluster_elastance_factor, cluster_damping_factor;
 };
 
@@ -97,7 +97,6 @@ struct FlowOptions {
   GasOptions gas;
   MechanicsOptions mechanics;
   SolverOptions solver;
-  std::string case_dir;                ///< directory relative file names resolve against ("" = working directory)
 
   /// Check every field against its valid range. Throws InputError listing every problem, each with
   /// the case key, the value, the valid range and the unit.

@@ -7,14 +7,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <ctime>
-#include <fstream>
 #include <limits>
 #include <numeric>
-#include <sstream>
 
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "core/timer.hpp"
 #include "core/units.hpp"
 #include "flow/breathing.hpp"
@@ -28,15 +26,9 @@ namespace {
 
 constexpr const char* kLobeNames[5] = {"RUL", "RML", "RLL", "LUL", "LLL"};
 
-std::string read_text(const std::string& name, const std::string& dir, const char* key) {
-  std::filesystem::path path(name);
-  if (path.is_relative() && !dir.empty()) path = std::filesystem::path(dir) / path;
-  std::ifstream in(path, std::ios::binary);
-  LD_CHECK_INPUT(bool(in), "{} = \"{}\": cannot open {} (does it exist?)", key, name, path.string());
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+/// Solver steps of one phase of length `len`: equal steps no longer than dt. In double, so that an
+/// absurd ratio cannot overflow an integer; estimate_flow_memory bounds it before a grid is built.
+double phase_steps(double len, double dt) { return std::max(1.0, std::ceil(len / dt - 1e-9)); }
 
 // Time grid: every phase boundary of the pattern is a step end; each phase is split into equal steps
 // no longer than dt.
@@ -45,39 +37,66 @@ std::vector<double> time_grid(const BreathingPattern& pattern, double dt) {
   const auto& b = pattern.breakpoints();
   for (std::size_t i = 0; i + 1 < b.size(); ++i) {
     const double len = b[i + 1] - b[i];
-    const auto m = std::max<std::int64_t>(1, std::int64_t(std::ceil(len / dt - 1e-9)));
+    const double steps = phase_steps(len, dt);
+    LD_ASSERT(steps < 9.0e15, "phase of {} s in steps of {} s: {} steps", len, dt, steps);
+    const auto m = std::int64_t(steps);
     for (std::int64_t j = 1; j < m; ++j) t.push_back(b[i] + len * double(j) / double(m));
     t.push_back(b[i + 1]);
   }
   return t;
 }
 
+/// The case keys that set the duration of the breathing manoeuvre, for messages.
+std::string duration_keys(const BreathingOptions& b) {
+  switch (b.pattern) {
+    case BreathingPatternKind::ConstantFlow:
+      return "breathing.tidal_volume_mL, breathing.inhalation_flow_L_per_min, breathing.exhalation_flow_mL_per_s, "
+             "breathing.breath_hold_s, breathing.breaths_per_min, breathing.number_of_breaths";
+    case BreathingPatternKind::Sinusoidal:
+      return "breathing.breaths_per_min, breathing.breath_hold_s, breathing.number_of_breaths";
+    case BreathingPatternKind::Table:
+      return fmt::format("the last time of breathing.table_file = \"{}\", breathing.number_of_breaths", b.table_file);
+  }
+  return "";
+}
+
 }  // namespace
 
-FlowOptions load_flow_files(const FlowOptions& options, std::int32_t cluster_count) {
-  FlowOptions o = options;
-  if (o.breathing.pattern == BreathingPatternKind::Table && o.breathing.table_time.empty() && !o.breathing.table_file.empty()) {
-    const auto text = read_text(o.breathing.table_file, o.case_dir, "breathing.table_file");
-    parse_flow_table_csv(text, o.breathing.table_file, o.breathing.table_time, o.breathing.table_flow);
-  }
-  auto& m = o.mechanics;
-  if (!m.cluster_field_file.empty() && m.cluster_elastance_factor.empty() && m.cluster_damping_factor.empty()) {
-    const auto text = read_text(m.cluster_field_file, o.case_dir, "flow.cluster_field_file");
-    parse_cluster_field_csv(text, m.cluster_field_file, cluster_count, m.cluster_elastance_factor, m.cluster_damping_factor);
-  }
-  return o;
+FlowMemoryEstimate estimate_flow_memory(const BreathingPattern& pattern, const SolverOptions& solver, std::int32_t airways,
+                                        std::int32_t clusters) {
+  FlowMemoryEstimate e;
+  const auto& b = pattern.breakpoints();
+  for (std::size_t i = 0; i + 1 < b.size(); ++i) e.steps += phase_steps(b[i + 1] - b[i], solver.time_step);
+  // Stored: every output_every-th step, every phase boundary and the first and last step.
+  e.stored_steps = std::floor(e.steps / std::max(1, solver.output_every)) + double(b.size()) + 1;
+  // FlowSolution (flow_solution.hpp): float flow per airway and float volume per cluster per stored step,
+  // plus time, trachea flow and pressure, pleural pressure, lung volume and 5 lobe volumes (doubles).
+  // Per solver step: the time grid (double), the stored-step flag and the Newton iteration count (bytes).
+  e.bytes = e.stored_steps * (double(airways) + double(clusters)) * double(sizeof(float)) +
+            e.stored_steps * 10.0 * double(sizeof(double)) + e.steps * double(sizeof(double) + 2 * sizeof(std::uint8_t));
+  return e;
+}
+
+void check_flow_memory(const BreathingPattern& pattern, const FlowOptions& o, std::int32_t airways, std::int32_t clusters) {
+  const auto e = estimate_flow_memory(pattern, o.solver, airways, clusters);
+  check_memory(e.bytes, "flow: the stored airflow solution",
+               fmt::format("{:.4g} s of breathing in {:.4g} steps of at most flow.time_step_ms = {:g} ms, {:.4g} of them stored "
+                           "(flow.output_every = {}) x ({} airways + {} clusters) x 4 bytes",
+                           pattern.duration(), e.steps, o.solver.time_step / kMillisecond, e.stored_steps, o.solver.output_every,
+                           airways, clusters),
+               fmt::format("raise flow.time_step_ms or flow.output_every, or shorten the breathing ({})", duration_keys(o.breathing)));
 }
 
 FlowSolution solve_flow(const tree::AirwayTree& tree, const geometry::Subject& subject, const FlowOptions& options,
                         FlowReport* report_out) {
   Stopwatch setup_clock;
   options.validate();
-  const FlowOptions o = load_flow_files(options, tree.cluster_count());
-  o.validate();
+  const FlowOptions& o = options;
   FlowReport report;
   NetworkModel model = build_network_model(tree, subject, o, &report.calibration);
   const Calibration& cal = report.calibration;
   const BreathingPattern pattern(o.breathing);
+  check_flow_memory(pattern, o, tree.airway_count(), tree.cluster_count());  // before the grid and the solution are allocated
   LD_CHECK_INPUT(cal.frc + pattern.tidal_volume() <= o.mechanics.total_lung_capacity,
                  "breathing.tidal_volume_mL = {:g}: FRC in this posture ({:g} mL) plus the largest inhaled volume ({:g} mL) exceeds the "
                  "total lung capacity flow.total_lung_capacity_mL = {:g} mL",

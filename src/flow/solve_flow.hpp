@@ -62,16 +62,27 @@ struct FlowReport {
 };
 
 /// Solve the airflow of the breathing manoeuvre on the tree.
-/// @pre tree satisfies the AirwayTree invariants; options as loaded (validated here).
-/// Reads breathing.table_file and mechanics.cluster_field_file when their data vectors are empty.
-/// Throws InputError on bad options or inconsistent input, FlowConvergenceError (an InputError) when
-/// a step does not converge.
+/// @pre tree satisfies the AirwayTree invariants; options as loaded (validated here), with the data of
+///      breathing.table_file and flow.cluster_field_file filled in (src/io/input_tables.hpp reads them).
+/// Throws InputError on bad options or inconsistent input, when the stored solution would exceed the
+/// memory limit (core/memory.hpp; checked before it is allocated), and FlowConvergenceError (an
+/// InputError) when a step does not converge.
 FlowSolution solve_flow(const tree::AirwayTree& tree, const geometry::Subject& subject, const FlowOptions& options,
                         FlowReport* report = nullptr);
 
-/// The options with the data of their files loaded (breathing table, cluster field file), paths
-/// relative to options.case_dir. Throws InputError when a file cannot be read or parsed.
-FlowOptions load_flow_files(const FlowOptions& options, std::int32_t cluster_count);
+class BreathingPattern;
+
+/// Size of the airflow stage's stored solution, from the breathing pattern, without building it.
+struct FlowMemoryEstimate {
+  double steps = 0;         ///< solver steps (double: an absurd step count does not overflow)
+  double stored_steps = 0;  ///< steps kept in FlowSolution (upper bound)
+  double bytes = 0;         ///< FlowSolution arrays plus the per-step bookkeeping of solve_flow [bytes]
+};
+FlowMemoryEstimate estimate_flow_memory(const BreathingPattern& pattern, const SolverOptions& solver, std::int32_t airways,
+                                        std::int32_t clusters);
+/// Throws InputError naming the keys that set the solution's size (time step, output_every, the
+/// breathing keys that set its duration) when estimate_flow_memory exceeds the memory limit.
+void check_flow_memory(const BreathingPattern& pattern, const FlowOptions& options, std::int32_t airways, std::int32_t clusters);
 
 /// flow_summary.json: every figure with its unit in the key name.
 nlohmann::json flow_summary_json(const FlowSolution& solution, const FlowReport& report);

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "core/units.hpp"
 #include "geometry/image_io.hpp"
 #include "geometry/shells.hpp"
@@ -22,24 +23,121 @@ std::string resolve(const std::string& path, const std::string& dir) {
   return (std::filesystem::path(dir) / path).string();
 }
 
-/// A grid that covers all meshes with a 2-voxel margin, identity direction.
-ImageGeometry grid_around(const std::array<TriangleMesh, 5>& meshes, double voxel) {
-  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (const auto& m : meshes) {
-    Vec3 a, b;
-    m.bounds(a, b);
-    for (int d = 0; d < 3; ++d) {
-      lo[d] = std::min(lo[d], a[d]);
-      hi[d] = std::max(hi[d], b[d]);
+/// A grid that covers all meshes with a 2-voxel margin, identity direction. Refuses a grid that exceeds
+/// the memory limit before it is allocated, naming the lobe whose surface makes it large.
+ImageGeometry grid_around(const std::array<TriangleMesh, 5>& meshes, const std::array<std::string, 5>& paths,
+                          const SubjectOptions& opts) {
+  const double voxel = opts.surface_voxel_size;
+  std::array<Vec3, 5> lo, hi;
+  for (int l = 0; l < 5; ++l) meshes[l].bounds(lo[l], hi[l]);
+  // Voxels of the grid around the lobes other than `skip` (-1: all), in double (no overflow).
+  auto box = [&](int skip, Vec3& a, Vec3& b) {
+    a = {1e300, 1e300, 1e300};
+    b = {-1e300, -1e300, -1e300};
+    for (int l = 0; l < 5; ++l)
+      if (l != skip)
+        for (int d = 0; d < 3; ++d) {
+          a[d] = std::min(a[d], lo[l][d]);
+          b[d] = std::max(b[d], hi[l][d]);
+        }
+  };
+  auto voxels = [&](const Vec3& a, const Vec3& b) {
+    double n = 1;
+    for (int d = 0; d < 3; ++d) n *= std::ceil((b[d] - a[d]) / voxel) + 5;
+    return n;
+  };
+  Vec3 a, b;
+  box(-1, a, b);
+  const double n = voxels(a, b);
+  const double per_axis_max = std::max({std::ceil((b.x - a.x) / voxel), std::ceil((b.y - a.y) / voxel), std::ceil((b.z - a.z) / voxel)});
+  const MemoryLimit& limit = memory_limit();
+  if (!(n * kSubjectBytesPerVoxel <= limit.bytes) || !(per_axis_max < 1e9)) {
+    // The lobe without which the grid shrinks the most is the one to check.
+    int culprit = 0;
+    double best = n;
+    for (int l = 0; l < 5; ++l) {
+      Vec3 a2, b2;
+      box(l, a2, b2);
+      if (const double m = voxels(a2, b2); m < best) best = m, culprit = l;
     }
+    const std::string lobe_hint =
+        best < 0.1 * n ? fmt::format("the {} surface {} spans ({:.4g}, {:.4g}, {:.4g}) to ({:.4g}, {:.4g}, {:.4g}) mm, far from or much larger "
+                                     "than the other lobes; ",
+                                     kLobeNames[culprit], paths[culprit], lo[culprit].x * 1e3, lo[culprit].y * 1e3, lo[culprit].z * 1e3,
+                                     hi[culprit].x * 1e3, hi[culprit].y * 1e3, hi[culprit].z * 1e3)
+                       : std::string();
+    check_memory(std::isfinite(n) && per_axis_max < 1e9 ? n * kSubjectBytesPerVoxel : std::numeric_limits<double>::infinity(),
+                 "subject: the voxel grid around the lobe surfaces",
+                 fmt::format("a box of {:.4g} x {:.4g} x {:.4g} mm in voxels of subject.surface_voxel_size_mm = {:g} mm: {:.4g} voxels x {:g} bytes",
+                             (b.x - a.x) * 1e3, (b.y - a.y) * 1e3, (b.z - a.z) * 1e3, voxel * 1e3, n, kSubjectBytesPerVoxel),
+                 fmt::format("{}check the surfaces' coordinates and subject.surface_unit_mm = {:g} (the length of one STL unit)", lobe_hint,
+                             opts.surface_unit * 1e3));
   }
   ImageGeometry g;
   g.spacing = {voxel, voxel, voxel};
   for (int d = 0; d < 3; ++d) {
-    g.origin[d] = lo[d] - 2 * voxel;
-    g.size[d] = int(std::ceil((hi[d] - lo[d]) / voxel)) + 5;
+    g.origin[d] = a[d] - 2 * voxel;
+    g.size[d] = int(std::ceil((b[d] - a[d]) / voxel)) + 5;
   }
   return g;
+}
+
+/// Where a subject comes from, for messages: the file of a lobe (or the label image), "synthetic subject".
+std::string source_of(const Subject& s, const SubjectOptions& opts, int lobe) {
+  if (opts.source == SubjectSource::Surfaces && lobe >= 0 && std::size_t(lobe) < s.sources.size()) return s.sources[std::size_t(lobe)];
+  return s.sources.empty() ? std::string("synthetic subject") : s.sources.front();
+}
+
+/// What sets the scale of the subject's voxels, for messages.
+std::string scale_hint(const Subject& s, const SubjectOptions& opts) {
+  const auto& g = s.image.geometry.spacing;
+  switch (opts.source) {
+    case SubjectSource::LabelImage:
+      return fmt::format("check the voxel spacing in the image header ({:.4g} x {:.4g} x {:.4g} mm)", g.x * 1e3, g.y * 1e3, g.z * 1e3);
+    case SubjectSource::Surfaces:
+      return fmt::format("check subject.surface_unit_mm = {:g} (the length of one STL unit)", opts.surface_unit * 1e3);
+    case SubjectSource::Synthetic: break;
+  }
+  return "check subject.synthetic.gas_volume_mL";
+}
+
+/// The plausibility bounds of build_subject.hpp: lung volume and lobe shares.
+void check_plausible_lungs(const Subject& s, const SubjectOptions& opts, const std::array<std::size_t, 5>& count) {
+  const double vv = s.image.geometry.voxel_volume();
+  double total = 0;
+  std::size_t voxels = 0;
+  for (int l = 0; l < 5; ++l) total += double(count[l]) * vv, voxels += count[l];
+  LD_CHECK_INPUT(total >= kMinLungVolume && total <= kMaxLungVolume,
+                 "{}: the lungs measure {:.4g} mL ({} lung voxels of {:.4g} mm^3), outside [{:g}, {:g}] mL, beyond human lungs; {}",
+                 source_of(s, opts, -1), total / units::kMillilitre, voxels, vv * 1e9, kMinLungVolume / units::kMillilitre,
+                 kMaxLungVolume / units::kMillilitre, scale_hint(s, opts));
+  for (int l = 0; l < 5; ++l) {
+    const double share = double(count[l]) * vv / total;
+    LD_CHECK_INPUT(share >= kMinLobeShare,
+                   "{}: the {} measures {:.4g} mL ({} voxel{}), {:.3g} % of the lungs; every lobe must hold at least {:g} % (the smallest "
+                   "lobe of healthy adults holds 6.6 %, Yamada et al. 2020): check the {}",
+                   source_of(s, opts, l), kLobeNames[l], double(count[l]) * vv / units::kMillilitre, count[l], count[l] == 1 ? "" : "s", 100 * share,
+                   100 * kMinLobeShare, kLobeNames[l],
+                   opts.source == SubjectSource::Surfaces ? "lobe's surface" : "label map (subject.label_map) and the image");
+  }
+}
+
+/// A CT on which a lobe holds no gas (every voxel at >= 0 HU) leaves its alveolar clusters empty.
+void check_lobes_hold_gas(const LabelImage& img, const std::vector<float>& hu, const std::string& path) {
+  std::array<double, 5> gas{}, hu_sum{};
+  std::array<std::size_t, 5> n{};
+  for (std::size_t v = 0; v < img.labels.size(); ++v) {
+    const auto lab = img.labels[v];
+    if (!is_lobe_label(lab)) continue;
+    gas[lab - 1] += img.gas_fraction[v];
+    hu_sum[lab - 1] += hu[v];
+    ++n[lab - 1];
+  }
+  for (int l = 0; l < 5; ++l)
+    LD_CHECK_INPUT(gas[l] > 0,
+                   "{}: the {} holds no gas: its {} voxels have a mean of {:.4g} HU and none is below 0 HU (gas fraction -HU/1000); "
+                   "aerated lung is about -850 HU: check that subject.ct_image is a CT in Hounsfield units on the label grid",
+                   path, kLobeNames[l], n[l], n[l] ? hu_sum[l] / double(n[l]) : 0.0);
 }
 
 void finish_subject(Subject& s) {
@@ -116,7 +214,7 @@ Subject build_subject(const SubjectOptions& opts) {
         meshes[l] = read_stl(paths[l], opts.surface_unit);
         s.sources.push_back(paths[l]);
       }
-      s.image.geometry = grid_around(meshes, opts.surface_voxel_size);
+      s.image.geometry = grid_around(meshes, paths, opts);
       s.image.labels.assign(s.image.geometry.voxel_count(), 0);
       for (int l = 0; l < 5; ++l) voxelise(meshes[l], s.image.geometry, std::uint8_t(l + 1), s.image.labels);
       break;
@@ -131,6 +229,7 @@ Subject build_subject(const SubjectOptions& opts) {
       LD_CHECK_INPUT(std::isfinite(hu[v]), "{}: voxel {} has a non-finite Hounsfield value", path, v);
       img.gas_fraction[v] = float(gas_fraction_from_hu(hu[v]));
     }
+    check_lobes_hold_gas(img, hu, path);
     s.sources.push_back(path);
   }
   if (!opts.region_mask.empty()) {
@@ -144,8 +243,8 @@ Subject build_subject(const SubjectOptions& opts) {
   for (auto lab : img.labels)
     if (is_lobe_label(lab)) ++count[lab - 1];
   for (int l = 0; l < 5; ++l)
-    LD_CHECK_INPUT(count[l] > 0, "{}: lobe {} has no voxels (check the label map / surface)",
-                   s.sources.empty() ? std::string("synthetic subject") : s.sources.front(), kLobeNames[l]);
+    LD_CHECK_INPUT(count[l] > 0, "{}: lobe {} has no voxels (check the label map / surface)", source_of(s, opts, l), kLobeNames[l]);
+  check_plausible_lungs(s, opts, count);
   s.gravity = opts.posture == Posture::Upright ? Vec3{0, 0, -constants::kGravity} : Vec3{0, constants::kGravity, 0};
   finish_subject(s);
   if (s.region.empty() && opts.builtin_region == BuiltinRegion::BasalPeripheralLowerLobes)

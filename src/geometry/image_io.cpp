@@ -5,11 +5,13 @@
 #include <itkImageFileWriter.h>
 #include <itkImageIOBase.h>
 #include <itkImageIOFactory.h>
+#include <fmt/ranges.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -20,6 +22,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "geometry/lobe.hpp"
 
 namespace lungdose::geometry {
@@ -51,36 +54,163 @@ void check_exists(const std::string& path) {
   if (!fs::is_regular_file(path, ec)) throw InputError(fmt::format("{}: not a regular file", path));
 }
 
+/// Refuse an image whose voxel grid cannot fit in memory, before its pixels are read.
+void check_grid_memory(const std::string& path, double voxels, const std::string& size) {
+  check_memory(voxels * kSubjectBytesPerVoxel, fmt::format("{}: the image", path),
+               fmt::format("{} voxels x {:g} bytes", size, kSubjectBytesPerVoxel), "check the image size in its header");
+}
+
+/// Bytes of a NIfTI datatype, 0 when unknown (ITK then reports it).
+int nifti_datatype_bytes(int datatype) {
+  switch (datatype) {
+    case 2: case 256: return 1;               // uint8, int8
+    case 4: case 512: return 2;               // int16, uint16
+    case 8: case 16: case 768: return 4;      // int32, float32, uint32
+    case 64: case 1024: case 1280: return 8;  // float64, int64, uint64
+    default: return 0;
+  }
+}
+
+/// NIfTI-1 header fields lungdose relies on (Cox et al. 2004, NIfTI-1 data format, nifti1.h), checked
+/// here because ITK and niftilib replace bad values silently (a zero or NaN pixdim becomes 1 mm, a NaN
+/// qoffset becomes 0), abort (a NaN sform in vnl), zero-fill a truncated file, or allocate whatever
+/// a header claims. Also streams the (compressed) file once to check that it holds every voxel.
+void check_nifti_header(const std::string& path) {
+  gzFile f = gzopen(path.c_str(), "rb");  // reads plain files too
+  if (!f) throw InputError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  struct Closer {
+    gzFile f;
+    ~Closer() { gzclose(f); }
+  } closer{f};
+  auto gz_reason = [&] {
+    int code = 0;
+    const char* m = gzerror(f, &code);
+    std::string r = code == Z_ERRNO ? std::strerror(errno) : (m && *m ? m : "unknown error");
+    if (r.rfind(path + ": ", 0) == 0) r.erase(0, path.size() + 2);  // zlib prefixes the file name
+    return r;
+  };
+  unsigned char h[348];
+  const int n = gzread(f, h, sizeof h);
+  if (n < 0) throw InputError(fmt::format("{}: corrupt compressed (gzip) data: {}", path, gz_reason()));
+  if (n < int(sizeof h))
+    throw InputError(fmt::format("{}: truncated NIfTI header: the file holds {} bytes, a NIfTI-1 header has 348", path, n));
+  std::int32_t size;
+  std::memcpy(&size, h, 4);
+  const bool swap = size != 348;
+  if (swap && __builtin_bswap32(std::uint32_t(size)) != 348) return;  // NIfTI-2 or not NIfTI-1: ITK decides
+  auto i16 = [&](int off) {
+    std::uint16_t v;
+    std::memcpy(&v, h + off, 2);
+    return std::int16_t(swap ? __builtin_bswap16(v) : v);
+  };
+  auto f32 = [&](int off) {
+    std::uint32_t bits;
+    std::memcpy(&bits, h + off, 4);
+    if (swap) bits = __builtin_bswap32(bits);
+    float v;
+    std::memcpy(&v, &bits, 4);
+    return double(v);
+  };
+  const int dim0 = i16(40);
+  if (dim0 < 1 || dim0 > 7)
+    throw InputError(fmt::format("{}: NIfTI header dim[0] = {}: the number of dimensions must be in [1, 7]", path, dim0));
+  std::array<double, 3> dims{1, 1, 1};
+  double voxels = 1;
+  for (int i = 1; i <= dim0; ++i) {
+    const int d = i16(40 + 2 * i);
+    if (d < 1)
+      throw InputError(fmt::format("{}: NIfTI header dim[{}] = {}: the image has no voxels along axis {}", path, i, d, i - 1));
+    if (i <= 3) dims[std::size_t(i - 1)] = d;
+    voxels *= d;
+  }
+  for (int i = 1; i <= std::min(dim0, 3); ++i) {
+    const double v = f32(76 + 4 * i);
+    if (!(std::isfinite(v) && v > 0))
+      throw InputError(fmt::format("{}: voxel spacing pixdim[{}] = {} is not a positive finite number (mm)", path, i, v));
+  }
+  const char* qname[6] = {"quatern_b", "quatern_c", "quatern_d", "qoffset_x", "qoffset_y", "qoffset_z"};
+  if (i16(252) > 0)
+    for (int k = 0; k < 6; ++k)
+      if (!std::isfinite(f32(256 + 4 * k)))
+        throw InputError(fmt::format("{}: NIfTI header {} = {} is not finite (the {} of the image, qform_code = {})", path, qname[k],
+                                     f32(256 + 4 * k), k < 3 ? "orientation" : "origin", i16(252)));
+  if (i16(254) > 0) {
+    double m[3][4];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) {
+        m[r][c] = f32(280 + 16 * r + 4 * c);
+        if (!std::isfinite(m[r][c]))
+          throw InputError(fmt::format("{}: NIfTI header srow_{}[{}] = {} is not finite (the image's affine, sform_code = {})", path,
+                                       "xyz"[r], c, m[r][c], i16(254)));
+      }
+    const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                       m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    if (!(std::abs(det) > 0))
+      throw InputError(fmt::format("{}: NIfTI header affine (srow_x, srow_y, srow_z) is singular (det = {}, sform_code = {})", path,
+                                   det, i16(254)));
+  }
+  const std::string size_text = fmt::format("{}", fmt::join(std::vector<int>(dims.begin(), dims.end()), " x "));
+  check_grid_memory(path, voxels, size_text);
+
+  // Single-file NIfTI ("n+1"): every voxel must be in the file, from vox_offset on.
+  if (std::memcmp(h + 344, "n+1", 4) != 0) return;
+  const int bytes = nifti_datatype_bytes(i16(70));
+  if (bytes == 0) return;
+  const double offset = f32(108);
+  if (!(std::isfinite(offset) && offset >= 352))
+    throw InputError(fmt::format("{}: NIfTI header vox_offset = {}: must be a finite number >= 352 (bytes)", path, offset));
+  const double begin = std::floor(offset), need = begin + voxels * bytes;
+  const int datatype = i16(70);
+  const bool floating = datatype == 16 || datatype == 64;
+  double have = sizeof h, non_finite = 0;
+  std::vector<unsigned char> buf(std::size_t(1) << 20);
+  std::vector<unsigned char> value;  // a float value split across two reads
+  while (have < need) {
+    const int got = gzread(f, buf.data(), unsigned(buf.size()));
+    if (got < 0) throw InputError(fmt::format("{}: corrupt compressed (gzip) data: {}", path, gz_reason()));
+    if (got == 0) break;
+    if (floating) {
+      // niftilib reads a NaN or infinite float voxel as 0 without a word: count them here.
+      for (int i = 0; i < got; ++i) {
+        const double at = have + i;
+        if (at < begin || at >= need) continue;
+        value.push_back(buf[std::size_t(i)]);
+        if (int(value.size()) < bytes) continue;
+        if (swap) std::reverse(value.begin(), value.end());
+        double v;
+        if (bytes == 4) {
+          float x;
+          std::memcpy(&x, value.data(), 4);
+          v = x;
+        } else {
+          std::memcpy(&v, value.data(), 8);
+        }
+        if (!std::isfinite(v)) ++non_finite;
+        value.clear();
+      }
+    }
+    have += got;
+  }
+  if (have < need)
+    throw InputError(fmt::format(
+        "{}: truncated image: its header's {} voxels of {} byte{} from vox_offset {:g} need {:.0f} bytes, the file holds {:.0f}{}", path,
+        size_text, bytes, bytes == 1 ? "" : "s", offset, need, have,
+        gzdirect(f) ? "" : " (uncompressed)"));
+  if (non_finite > 0)
+    throw InputError(fmt::format("{}: {:.0f} of the {:.0f} voxels are NaN or infinite; every voxel value must be a finite number", path,
+                                 non_finite, voxels));
+}
+
 /// ITK (through niftilib) silently replaces a zero or NaN NIfTI pixdim by 1 mm, and reads an NRRD
 /// "spacings: nan" as 1 mm. Inspect those headers directly so that such a file is an InputError rather
-/// than a subject of the wrong size.
+/// than a subject of the wrong size (NIfTI: check_nifti_header checks more).
 void check_header_spacing(const std::string& path) {
   const std::string p = lower(path);
   auto bad = [&](const std::string& field, double v) {
     throw InputError(fmt::format("{}: voxel spacing {} = {} is not a positive finite number (mm)", path, field, v));
   };
   if (ends_with(p, ".nii") || ends_with(p, ".nii.gz")) {
-    gzFile f = gzopen(path.c_str(), "rb");  // reads plain files too
-    if (!f) return;
-    unsigned char h[348];
-    const int n = gzread(f, h, sizeof h);
-    gzclose(f);
-    if (n != int(sizeof h)) return;  // too short: ITK reports it
-    std::int32_t size;
-    std::memcpy(&size, h, 4);
-    const bool swap = size != 348;
-    if (swap && __builtin_bswap32(std::uint32_t(size)) != 348) return;  // NIfTI-2 or not NIfTI-1
-    std::int16_t dim0;
-    std::memcpy(&dim0, h + 40, 2);
-    if (swap) dim0 = std::int16_t(__builtin_bswap16(std::uint16_t(dim0)));
-    for (int i = 1; i <= std::min<int>(dim0, 3); ++i) {
-      std::uint32_t bits;
-      std::memcpy(&bits, h + 76 + 4 * i, 4);
-      if (swap) bits = __builtin_bswap32(bits);
-      float v;
-      std::memcpy(&v, &bits, 4);
-      if (!(std::isfinite(v) && v > 0)) bad(fmt::format("pixdim[{}]", i), v);
-    }
+    check_nifti_header(path);
   } else if (ends_with(p, ".nrrd") || ends_with(p, ".nhdr")) {
     std::ifstream in(path, std::ios::binary);
     std::string line;
@@ -133,6 +263,9 @@ itk::ImageIOBase::Pointer open_image(const std::string& path, ImageGeometry& g) 
   if (io->GetNumberOfComponents() != 1)
     throw InputError(fmt::format("{}: image has {} components per voxel; a scalar image is required", path,
                                  io->GetNumberOfComponents()));
+  if (nd == 3)
+    check_grid_memory(path, double(io->GetDimensions(0)) * double(io->GetDimensions(1)) * double(io->GetDimensions(2)),
+                      fmt::format("{} x {} x {}", io->GetDimensions(0), io->GetDimensions(1), io->GetDimensions(2)));
   for (unsigned a = 0; a < 3; ++a) {
     const auto n = io->GetDimensions(a);
     if (n < 1 || n > std::size_t(1) << 30)
@@ -207,8 +340,9 @@ void write_image(const std::string& path, const ImageGeometry& grid, const Pixel
   // Single-file formats: write a temporary file with the same extension, then rename. Header + data
   // formats (.mhd/.nhdr): the header names its data file, so write both under their final names in a
   // temporary directory and move the data file first, the header last.
-  const fs::path temp = two_files ? fs::path(temp_path_for(final_path).string() + ".d") / final_path.filename()
-                                  : temp_path_for(final_path);
+  const fs::path base = temp_path_for(final_path);
+  if (two_files) discard_temp_file(base);  // only its name is used, for the folder (the next start removes a stale one)
+  const fs::path temp = two_files ? fs::path(base.string() + ".d") / final_path.filename() : base;
   std::error_code ec;
   if (two_files) {
     fs::create_directory(temp.parent_path(), ec);
@@ -219,7 +353,7 @@ void write_image(const std::string& path, const ImageGeometry& grid, const Pixel
     if (two_files)
       fs::remove_all(temp.parent_path(), e2);
     else
-      fs::remove(temp, e2);
+      discard_temp_file(temp);
   };
   try {
     auto writer = itk::ImageFileWriter<Image>::New();

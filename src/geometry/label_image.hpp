@@ -28,6 +28,11 @@ struct ImageGeometry {
   }
 };
 
+/// Memory the subject stage holds per voxel of its grid [bytes], for the check against the memory limit
+/// (core/memory.hpp) before a grid is allocated: the labels (1), an image reader's pixel buffer (4, 32-bit
+/// pixels), the gas fraction and the CT reader's buffer (4 + 4), the lung side, shell and region maps (1 each).
+inline constexpr double kSubjectBytesPerVoxel = sizeof(std::uint8_t) + sizeof(std::int32_t) + 2 * sizeof(float) + 3 * sizeof(std::uint8_t);
+
 /// Labels per voxel, plus an optional gas fraction per voxel (from HU) on the same grid.
 struct LabelImage {
   ImageGeometry geometry;

@@ -1,6 +1,7 @@
 #include "geometry/stl.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -20,9 +21,13 @@ using RawTriangle = std::array<Vec3, 3>;
 
 std::string read_whole_file(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(fmt::format("{}: file not found", path));
+  const auto st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st)) throw InputError(fmt::format("{}: file not found", path));
+  if (std::filesystem::is_directory(st)) throw InputError(fmt::format("{}: is a directory, not an STL file", path));
+  if (!std::filesystem::is_regular_file(st)) throw InputError(fmt::format("{}: not a regular file", path));
+  errno = 0;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open for reading", path));
+  if (!in) throw InputError(fmt::format("{}: cannot open for reading: {}", path, errno ? std::strerror(errno) : "unknown error"));
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw InputError(fmt::format("{}: read error", path));
   return data;

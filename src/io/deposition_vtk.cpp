@@ -109,6 +109,13 @@ PolyData deposits_polydata(const particles::Outcomes& o) {
   return p;
 }
 
+double deposits_vtp_bytes_per_particle() {
+  const double arrays = sizeof(Vec3) + sizeof(std::uint8_t) + 2 * sizeof(double) + 2 * sizeof(std::int32_t);  // deposits_polydata
+  const double points = 3 * sizeof(double), vertices = 2 * sizeof(std::int64_t);  // write_vtp: xyz, connectivity and offsets
+  const double text = 4.0 / 3.0 * (arrays - sizeof(Vec3) + points + vertices);     // base64 of every array
+  return arrays + points + vertices + 2 * text;
+}
+
 std::vector<std::filesystem::path> write_deposition_vtk(const std::filesystem::path& dir, const tree::AirwayTree& tree,
                                                         const analysis::DepositionReport& report,
                                                         const particles::Outcomes& outcomes,

@@ -36,6 +36,10 @@ PolyData clusters_polydata(const tree::AirwayTree& tree, const analysis::Deposit
                            const flow::FlowSolution* flow = nullptr);
 /// Poly data of deposits.vtp.
 PolyData deposits_polydata(const particles::Outcomes& outcomes);
+/// Peak memory of writing deposits.vtp per deposited particle [bytes]: its PolyData entry (point and
+/// five arrays), write_vtp's point and vertex arrays, and the base64 text twice (the string stream and
+/// the string it hands to write_file_atomic).
+double deposits_vtp_bytes_per_particle();
 
 /// Write tree.vtp, clusters.vtp and deposits.vtp into `dir` (atomically). Returns the paths.
 std::vector<std::filesystem::path> write_deposition_vtk(const std::filesystem::path& dir, const tree::AirwayTree& tree,

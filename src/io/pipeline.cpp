@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -14,6 +15,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/memory.hpp"
 #include "core/mpi.hpp"
 #include "core/progress.hpp"
 #include "core/timer.hpp"
@@ -22,6 +24,7 @@
 #include "geometry/build_subject.hpp"
 #include "io/deposition_output.hpp"
 #include "io/deposition_vtk.hpp"
+#include "io/input_tables.hpp"
 #include "io/report.hpp"
 #include "io/vtk.hpp"
 #include "io/subject_output.hpp"
@@ -54,6 +57,44 @@ std::vector<aerosol::BreathForFilter> breaths_of(const flow::FlowOptions& opts) 
   }
   LD_CHECK_INPUT(!out.empty(), "breathing: the breathing pattern has no inhalation, so no aerosol is inhaled");
   return out;
+}
+
+/// Present in an output folder while a run writes into it (removed when its summary.json is written).
+constexpr const char* kIncompleteMarker = "run_incomplete.txt";
+
+/// Prepare the output folder: create it, remove what interrupted runs left (temporary files, the
+/// summary.json of an earlier run, which would describe files this run replaces), and mark it
+/// incomplete until this run writes its own summary.json. Fails at once when the folder is not writable.
+void start_output_folder(const fs::path& out, const std::string& command) {
+  ensure_directory(out);
+  if (const auto n = remove_stale_temp_files(out); n > 0)
+    spdlog::info("{}: removed {} temporary file(s) of an interrupted run", out.string(), n);
+  std::error_code ec;
+  fs::remove(out / "summary.json", ec);
+  write_file_atomic(out / kIncompleteMarker,
+                    fmt::format("lungdose {} (process {}) started writing this folder and has not finished: its files may come from "
+                                "different runs until summary.json is written.\n",
+                                command, ::getpid()));
+}
+
+/// Refuse a case whose stored flow solution plus particle arrays would exceed the memory limit, before
+/// either is allocated (core/memory.hpp): the estimate of each, with the keys that drive it.
+void check_run_memory(const flow::FlowOptions& flow_opts, const config::CaseConfig& cfg, const tree::AirwayTree& airways,
+                      LastStage last) {
+  const flow::BreathingPattern pattern(flow_opts.breathing);
+  flow::check_flow_memory(pattern, flow_opts, airways.airway_count(), airways.cluster_count());
+  if (last == LastStage::Flow) return;
+  const auto fm = flow::estimate_flow_memory(pattern, flow_opts.solver, airways.airway_count(), airways.cluster_count());
+  double count = 0;
+  const auto breaths = breaths_of(flow_opts);
+  for (const auto& b : breaths) count += double(aerosol::seeded_count(cfg.particles.seeding_rate, b, cfg.particles.count));
+  // Held through the run (inputs and outcomes), plus the peak of writing deposits.vtp (every particle may deposit).
+  const double per_particle = particles::bytes_per_particle() + (last == LastStage::All ? deposits_vtp_bytes_per_particle() : 0.0);
+  check_memory(fm.bytes + count * per_particle, "particles: the stored flow solution with the particle arrays",
+               fmt::format("flow {} + {:.4g} particles in {} inhalation(s) x {:g} bytes", format_bytes(fm.bytes), count,
+                           breaths.size(), per_particle),
+               cfg.particles.count > 0 ? "lower particles.count or breathing.number_of_breaths"
+                                       : "lower particles.seeding_rate_per_s (or set particles.count) or breathing.number_of_breaths");
 }
 
 /// Particles [begin, end) of a set, keeping their global ids.
@@ -123,11 +164,15 @@ constexpr std::size_t kOutcomeBytes =
 
 }  // namespace
 
-nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const RunInfo& info) {
+nlohmann::json run_pipeline(const config::CaseConfig& case_config, LastStage last, const RunInfo& info) {
+  set_memory_limit(case_config.run.max_memory / 1e9);  // every estimate below is checked against it
+  // The input tables the case names (breathing, size, impaction), read before any computation.
+  config::CaseConfig cfg = case_config;
+  load_case_tables(cfg);
   const bool split = info.split_particles && mpi::size() > 1;
   const bool root = !split || mpi::is_root();  // the rank that writes files
   const fs::path out(info.out_dir);
-  if (root) ensure_directory(out);
+  if (root) start_output_folder(out, info.command);
   nlohmann::json manifest;
   manifest["lungdose_version"] = LUNGDOSE_VERSION;
   manifest["command"] = info.command;
@@ -143,7 +188,11 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
   auto finish = [&]() {
     timings["total"] = total.seconds();
     manifest["peak_memory_MB"] = peak_memory_mb();
-    if (root) write_file_atomic(out / "summary.json", manifest.dump(2) + "\n");
+    if (root) {
+      write_file_atomic(out / "summary.json", manifest.dump(2) + "\n");  // the last file: its presence marks a complete run
+      std::error_code ec;
+      fs::remove(out / kIncompleteMarker, ec);
+    }
     return manifest;
   };
 
@@ -179,10 +228,12 @@ nlohmann::json run_pipeline(const config::CaseConfig& cfg, LastStage last, const
     return finish();
   }
 
-  // Stage 3: airflow.
+  // Stage 3: airflow. Memory of the stored solution and of the particles, checked before either is allocated.
   sw = Stopwatch();
   flow::FlowReport freport;
-  const auto flow_opts = flow::load_flow_files(cfg.flow, airways.cluster_count());
+  auto flow_opts = cfg.flow;
+  load_cluster_field(flow_opts, airways.cluster_count());
+  check_run_memory(flow_opts, cfg, airways, last);
   const auto flow = flow::solve_flow(airways, subject, flow_opts, &freport);
   timings["flow"] = sw.seconds();
   manifest["flow"] = flow::flow_summary_json(flow, freport);

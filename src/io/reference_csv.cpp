@@ -4,52 +4,11 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "core/error.hpp"
+#include "io/csv.hpp"
 
 namespace lungdose::io {
-
-namespace {
-
-std::string trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return std::string(s.substr(b, e - b + 1));
-}
-
-/// Split one CSV line (RFC 4180 quoting within the line).
-std::vector<std::string> split(std::string_view line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        cur += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        cur += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.push_back(trim(cur));
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  out.push_back(trim(cur));
-  return out;
-}
-
-}  // namespace
 
 std::vector<analysis::ReferenceFraction> parse_reference_fractions(std::string_view text, const std::string& source) {
   std::vector<analysis::ReferenceFraction> rows;
@@ -66,7 +25,7 @@ std::vector<analysis::ReferenceFraction> parse_reference_fractions(std::string_v
     ++line_no;
     const auto t = trim(line);
     if (t.empty() || t[0] == '#') continue;
-    const auto fields = split(line);
+    const auto fields = split_csv_line(line);
     if (col_case < 0 && col_region < 0 && col_value < 0 && header_fields == 0) {
       header_fields = fields.size();
       for (int i = 0; i < int(fields.size()); ++i) {
@@ -123,11 +82,7 @@ std::vector<analysis::ReferenceFraction> parse_reference_fractions(std::string_v
 }
 
 std::vector<analysis::ReferenceFraction> read_reference_fractions(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read reference data", path.string()));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_reference_fractions(ss.str(), path.string());
+  return parse_reference_fractions(read_text_file(path, "the measured fractions (measured)"), path.string());
 }
 
 nlohmann::json metrics_json(const analysis::ComparisonMetrics& m) {

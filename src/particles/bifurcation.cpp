@@ -2,9 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <map>
-#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -237,102 +234,15 @@ void check_impaction_table(const ImpactionTable& t, std::string_view source) {
     LD_CHECK_INPUT(std::isfinite(p) && p >= 0 && p <= 1, "{}: probability = {} is outside [0, 1]", source, p);
 }
 
-ImpactionTable parse_impaction_table(std::string_view text, std::string_view source) {
-  int cs = -1, ca = -1, cp = -1;
-  std::size_t ncols = 0;
-  std::map<std::pair<double, double>, double> grid;
-  std::istringstream in{std::string(text)};
-  std::string raw;
-  int line_no = 0;
-  auto trim = [](std::string s) {
-    const auto a = s.find_first_not_of(" \t\r");
-    if (a == std::string::npos) return std::string();
-    const auto b = s.find_last_not_of(" \t\r");
-    return s.substr(a, b - a + 1);
-  };
-  while (std::getline(in, raw)) {
-    ++line_no;
-    if (const auto h = raw.find('#'); h != std::string::npos) raw.resize(h);
-    const std::string line = trim(raw);
-    if (line.empty()) continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(trim(cell));
-    if (cs < 0) {
-      for (std::size_t i = 0; i < cells.size(); ++i) {
-        if (cells[i] == "stokes") cs = int(i);
-        if (cells[i] == "angle_deg") ca = int(i);
-        if (cells[i] == "probability") cp = int(i);
-      }
-      LD_CHECK_INPUT(cs >= 0 && ca >= 0 && cp >= 0,
-                     "{}:{}: the impaction table header must name the columns stokes, angle_deg and probability (found \"{}\")",
-                     source, line_no, line);
-      ncols = cells.size();
-      continue;
-    }
-    LD_CHECK_INPUT(cells.size() == ncols, "{}:{}: {} columns, the header has {}: wrong shape", source, line_no,
-                   cells.size(), ncols);
-    double v[3];
-    const int cols[3] = {cs, ca, cp};
-    const char* names[3] = {"stokes", "angle_deg", "probability"};
-    for (int k = 0; k < 3; ++k) {
-      char* end = nullptr;
-      const std::string& s = cells[cols[k]];
-      v[k] = std::strtod(s.c_str(), &end);
-      LD_CHECK_INPUT(!s.empty() && end == s.c_str() + s.size() && std::isfinite(v[k]), "{}:{}: {} = \"{}\" is not a number",
-                     source, line_no, names[k], s);
-    }
-    LD_CHECK_INPUT(v[0] >= 0, "{}:{}: stokes = {} must be >= 0", source, line_no, v[0]);
-    LD_CHECK_INPUT(v[1] >= 0 && v[1] <= 90, "{}:{}: angle_deg = {} is outside [0, 90] deg", source, line_no, v[1]);
-    LD_CHECK_INPUT(v[2] >= 0 && v[2] <= 1, "{}:{}: probability = {} is outside [0, 1]", source, line_no, v[2]);
-    const bool fresh = grid.emplace(std::make_pair(v[0], v[1]), v[2]).second;
-    LD_CHECK_INPUT(fresh, "{}:{}: duplicate grid point stokes = {}, angle_deg = {}", source, line_no, v[0], v[1]);
-  }
-  LD_CHECK_INPUT(cs >= 0, "{}: empty impaction table (need a header stokes,angle_deg,probability and rows)", source);
-  ImpactionTable t;
-  for (const auto& [key, p] : grid) {
-    (void)p;
-    if (t.stokes.empty() || t.stokes.back() != key.first) t.stokes.push_back(key.first);
-  }
-  std::vector<double> angles;
-  for (const auto& [key, p] : grid) {
-    (void)p;
-    angles.push_back(key.second);
-  }
-  std::sort(angles.begin(), angles.end());
-  angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
-  LD_CHECK_INPUT(grid.size() == t.stokes.size() * angles.size(),
-                 "{}: {} grid points do not form a full {} x {} grid of Stokes numbers x angles: wrong shape", source,
-                 grid.size(), t.stokes.size(), angles.size());
-  for (double a : angles) t.angle.push_back(a * units::kDegree);
-  t.probability.resize(grid.size());
-  for (std::size_t i = 0; i < t.stokes.size(); ++i)
-    for (std::size_t j = 0; j < angles.size(); ++j) {
-      const auto it = grid.find({t.stokes[i], angles[j]});
-      LD_CHECK_INPUT(it != grid.end(), "{}: grid point stokes = {}, angle_deg = {} is missing: wrong shape", source,
-                     t.stokes[i], angles[j]);
-      t.probability[i * angles.size() + j] = it->second;
-    }
-  check_impaction_table(t, source);
-  return t;
-}
-
-ImpactionTable read_impaction_table(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  LD_CHECK_INPUT(in.good(), "{}: cannot open the bifurcation impaction table", path);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return parse_impaction_table(os.str(), path);
-}
-
 std::unique_ptr<BifurcationTransfer> make_bifurcation_transfer(const ParticleOptions& opts) {
   if (opts.bifurcation_model == BifurcationModel::Table) {
-    if (!opts.bifurcation_table.empty()) return std::make_unique<TabulatedTransfer>(opts.bifurcation_table, "table");
+    if (!opts.bifurcation_table.empty())
+      return std::make_unique<TabulatedTransfer>(opts.bifurcation_table,
+                                                 opts.bifurcation_table_file.empty() ? std::string("table") : opts.bifurcation_table_file);
     LD_CHECK_INPUT(!opts.bifurcation_table_file.empty(),
                    "particles.bifurcation_table = \"\": required when particles.bifurcation_model = \"table\" (a CSV file)");
-    return std::make_unique<TabulatedTransfer>(read_impaction_table(opts.bifurcation_table_file),
-                                               opts.bifurcation_table_file);
+    throw InputError(fmt::format("particles.bifurcation_table = \"{}\": the table has not been read (io::load_case_tables)",
+                                 opts.bifurcation_table_file));
   }
   return std::make_unique<AnalyticalTransfer>(opts.bifurcation_model);
 }

@@ -122,18 +122,11 @@ class TabulatedTransfer final : public BifurcationTransfer {
   std::string source_;
 };
 
-/// Parse an impaction table: CSV with header columns `stokes`, `angle_deg`, `probability` ('#' comments),
-/// one row per grid point of a full rectangular grid (any row order). Throws InputError
-/// (source:line: reason) on a missing column, a bad number, a probability outside [0, 1], a negative
-/// Stokes number, an angle outside [0, 90] deg, duplicates, or an incomplete grid (wrong shape).
-ImpactionTable parse_impaction_table(std::string_view csv_text, std::string_view source);
-/// Read and parse an impaction table file.
-ImpactionTable read_impaction_table(const std::string& path);
 /// Check a table's shape and values; throws InputError naming `source`.
 void check_impaction_table(const ImpactionTable& table, std::string_view source);
 
-/// The transfer selected by the options (reads the table file for BifurcationModel::Table when the
-/// options carry no table).
+/// The transfer selected by the options. BifurcationModel::Table needs the table's data in the options
+/// (src/io/input_tables.hpp reads particles.bifurcation_table).
 std::unique_ptr<BifurcationTransfer> make_bifurcation_transfer(const ParticleOptions& opts);
 
 }  // namespace lungdose::particles

@@ -941,12 +941,15 @@ Outcomes track_particles(const tree::AirwayTree& tree, const flow::FlowSolution&
     r.threads = threads;
     r.wall_seconds = clock.seconds();
     r.steps_per_second = r.wall_seconds > 0 ? double(r.particle_steps()) / r.wall_seconds : 0.0;
-    r.bytes_per_particle = double(4 * sizeof(double) + sizeof(std::uint8_t))  // inputs
-                           + double(sizeof(Fate) + 4 * sizeof(double) + 3 * sizeof(std::int32_t) +
-                                    sizeof(std::int16_t) + sizeof(Vec3));     // outcomes
+    r.bytes_per_particle = bytes_per_particle();
     r.bifurcation_model = transfer.name();
   }
   return out;
+}
+
+double bytes_per_particle() {
+  return double(4 * sizeof(double) + sizeof(std::uint8_t))  // inputs
+         + double(sizeof(Fate) + 4 * sizeof(double) + 3 * sizeof(std::int32_t) + sizeof(std::int16_t) + sizeof(Vec3));  // outcomes
 }
 
 Outcomes track_particles(const tree::AirwayTree& tree, const flow::FlowSolution& flow,

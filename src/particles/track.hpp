@@ -53,6 +53,12 @@ struct TrackReport {
   std::uint64_t particle_steps() const { return airway_steps + acinar_steps; }
 };
 
+/// Memory a run holds per particle [bytes]: its inputs (aerosol::InhaledParticles: aerodynamic and
+/// geometric diameter, mass, seed time, mouth-throat flag) and its outcome record (one entry of every
+/// Outcomes array). TrackReport::bytes_per_particle reports the same figure; io checks the particle
+/// arrays of a case against the memory limit with it before they are allocated.
+double bytes_per_particle();
+
 /// Track every particle to its fate.
 /// @param tree       airway tree (topological order, airway 0 = trachea; node positions in metres)
 /// @param flow       flows of every airway and volumes of every cluster over time (sizes match the tree)

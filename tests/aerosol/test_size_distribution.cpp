@@ -118,9 +118,8 @@ TEST(SizeDistribution, MonodisperseGivesOneDiameterAndPhysicalMass) {
 }
 
 TEST(SizeDistribution, TableSamplesDiametersByMassFraction) {
-  const auto t = parse_size_table("# two sizes\ndiameter_um,mass_fraction\n1,1\n5, 3\n", "test.csv");
-  ASSERT_EQ(t.aerodynamic_diameter.size(), 2u);
-  EXPECT_DOUBLE_EQ(t.mass_fraction[1], 0.75);
+  // Weights 1 : 3 (the stage normalises them): 75 % of the mass at 5 um.
+  const SizeTable t{{1e-6, 5e-6}, {1, 3}};
   AerosolOptions o;
   o.distribution = SizeDistribution::Table;
   o.table = t;
@@ -132,19 +131,35 @@ TEST(SizeDistribution, TableSamplesDiametersByMassFraction) {
 }
 
 TEST(SizeDistribution, BadTablesAreRejectedWithTheRow) {
-  EXPECT_THROW(parse_size_table("diameter_um,mass_fraction\n1,-0.5\n", "t.csv"), InputError);
-  EXPECT_THROW(parse_size_table("diameter_um,mass_fraction\n1,0\n2,0\n", "t.csv"), InputError);  // not normalisable
-  EXPECT_THROW(parse_size_table("size,weight\n1,1\n", "t.csv"), InputError);                    // wrong columns
-  EXPECT_THROW(parse_size_table("diameter_um,mass_fraction\n-1,1\n", "t.csv"), InputError);
-  EXPECT_THROW(parse_size_table("diameter_um,mass_fraction\nabc,1\n", "t.csv"), InputError);
-  EXPECT_THROW(parse_size_table("", "t.csv"), InputError);
+  // The CSV reader's own checks are tested in tests/io/test_input_tables.cpp.
+  EXPECT_THROW(check_size_table({{1e-6}, {-0.5}}, "t.csv"), InputError);
+  EXPECT_THROW(check_size_table({{1e-6, 2e-6}, {0, 0}}, "t.csv"), InputError);  // not normalisable
+  EXPECT_THROW(check_size_table({{-1e-6}, {1}}, "t.csv"), InputError);
+  EXPECT_THROW(check_size_table({}, "t.csv"), InputError);
   try {
-    parse_size_table("diameter_um,mass_fraction\n1,1\n2,-3\n", "sizes.csv");
+    check_size_table({{1e-6, 2e-6}, {1, -3}}, "sizes.csv");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("sizes.csv:3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sizes.csv: row 2"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(read_size_table("/nonexistent/sizes.csv"), InputError);
+}
+
+TEST(SizeDistribution, WeightsWhoseSumOverflowsAreAnInputError) {
+  // Two weights of 1e308 sum to inf, which cannot be normalised (a run would carry infinite masses).
+  try {
+    check_size_table({{1e-6, 3e-6}, {1e308, 1e308}}, "sizes.csv");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sizes.csv: the mass fractions sum to inf"), std::string::npos) << e.what();
+  }
+  // One such weight alone is a valid table: it is all the mass.
+  EXPECT_NO_THROW(check_size_table({{1e-6}, {1e308}}, "sizes.csv"));
+  AerosolOptions o;
+  o.distribution = SizeDistribution::Table;
+  o.table = {{1e-6, 3e-6}, {1e308, 0}};
+  o.mouth_throat_filter = false;
+  const auto p = make_particles(o, 0, BreathForFilter{300e-6, 600e-6, 0, 1}, 9, 100);
+  for (std::size_t i = 0; i < p.size(); ++i) ASSERT_TRUE(std::isfinite(p.mass[i]) && p.mass[i] > 0) << i;
 }
 
 TEST(AerodynamicDiameter, SolvesTheSlipRelationAndRoundTrips) {

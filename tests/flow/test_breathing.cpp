@@ -122,8 +122,9 @@ TEST(Breathing, SinusoidalHalfPeriodDeliversTidalVolume) {
 TEST(Breathing, TableIntegratesPiecewiseLinearFlowExactly) {
   BreathingOptions b;
   b.pattern = BreathingPatternKind::Table;
-  parse_flow_table_csv("# a triangle in, a plateau out\ntime_s,flow_mL_per_s\n0,0\n1,400\n2,0\n2.5,-400\n3,-400\n3.5,0\n", "t.csv",
-                       b.table_time, b.table_flow);
+  // A triangle in, a plateau out [s, m^3/s].
+  b.table_time = {0, 1, 2, 2.5, 3, 3.5};
+  b.table_flow = {0, 400e-6, 0, -400e-6, -400e-6, 0};
   const BreathingPattern p(b);
   EXPECT_NEAR(p.volume(2.0), 400e-6, 1e-18);
   EXPECT_NEAR(p.volume(0.5), 0.5 * 0.5 * 200e-6, 1e-18);
@@ -136,15 +137,7 @@ TEST(Breathing, TableIntegratesPiecewiseLinearFlowExactly) {
 }
 
 TEST(Breathing, TableWithNonMonotoneTimeIsAnInputError) {
-  std::vector<double> t, q;
-  try {
-    parse_flow_table_csv("time_s,flow_mL_per_s\n0,0\n1,300\n0.5,0\n", "breath.csv", t, q);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("breath.csv:4: time is not strictly increasing"), std::string::npos) << e.what();
-  }
-  EXPECT_THROW(parse_flow_table_csv("t,q\n0,0\n", "b.csv", t, q), InputError);
-  EXPECT_THROW(parse_flow_table_csv("time_s,flow_mL_per_s\n0,abc\n1,0\n", "b.csv", t, q), InputError);
+  // The CSV reader's checks (header, numbers, monotone time per line) are in tests/io/test_input_tables.cpp.
   BreathingOptions b;
   b.pattern = BreathingPatternKind::Table;
   b.table_time = {0, 1, 1};

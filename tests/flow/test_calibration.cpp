@@ -118,8 +118,10 @@ TEST(Calibration, RegionLobeAndFieldFactorsScaleElastance) {
   MechanicsOptions o;
   o.region_elastance_factor = 3;
   o.lobe_elastance_factor[4] = 2;  // LLL
-  parse_cluster_field_csv("cluster_id,E_factor,eta_factor\n# comment\n2, 1.5, 0.5\n", "f.csv", tree.cluster_count(),
-                          o.cluster_elastance_factor, o.cluster_damping_factor);
+  o.cluster_elastance_factor.assign(std::size_t(tree.cluster_count()), 1.0);
+  o.cluster_damping_factor.assign(std::size_t(tree.cluster_count()), 1.0);
+  o.cluster_elastance_factor[2] = 1.5;  // as a cluster field file "2, 1.5, 0.5" sets them (tests/io/test_input_tables.cpp)
+  o.cluster_damping_factor[2] = 0.5;
   ClusterMechanics m;
   calibrate(tree, flowtest::weightless(), o, &m);
   const double es = o.lung_specific_elastance;
@@ -128,8 +130,4 @@ TEST(Calibration, RegionLobeAndFieldFactorsScaleElastance) {
     EXPECT_NEAR(m.elastance[c], es * f, 1e-9) << c;
   }
   EXPECT_NEAR(m.viscosity[2], 0.5 * m.viscosity[1], 1e-9 * m.viscosity[1]);
-  std::vector<double> e, d;
-  EXPECT_THROW(parse_cluster_field_csv("cluster_id,E_factor\n99,2\n", "f.csv", tree.cluster_count(), e, d), lungdose::InputError);
-  EXPECT_THROW(parse_cluster_field_csv("cluster_id,E_factor\n1,-2\n", "f.csv", tree.cluster_count(), e, d), lungdose::InputError);
-  EXPECT_THROW(parse_cluster_field_csv("id,E\n1,2\n", "f.csv", tree.cluster_count(), e, d), lungdose::InputError);
 }

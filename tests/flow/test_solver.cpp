@@ -549,8 +549,8 @@ TEST(FlowSolve, NonConvergenceGivesAClearErrorNamingTheTime) {
   const auto tree = flowtest::weibel_tree(8);
   FlowOptions o;
   o.breathing.pattern = BreathingPatternKind::Table;
-  parse_flow_table_csv("time_s,flow_mL_per_s\n0,1000\n0.3,1000\n0.4,-1000\n0.7,-1000\n", "step.csv", o.breathing.table_time,
-                       o.breathing.table_flow);
+  o.breathing.table_time = {0, 0.3, 0.4, 0.7};
+  o.breathing.table_flow = {1000e-6, 1000e-6, -1000e-6, -1000e-6};
   o.solver.newton_max_iterations = 1;
   try {
     solve_flow(tree, flowtest::upright(), o);
@@ -594,7 +594,9 @@ TEST(FlowOptions, BadOptionsAreInputErrorsNamingTheKey) {
         o.breathing.pattern = BreathingPatternKind::Table;
         o.breathing.table_file = "/nonexistent/breath.csv";
       },
-      "cannot open");
+      "breathing.table_file = \"/nonexistent/breath.csv\": the table has not been read");  // io reads files, not the stage
+  // Reproduction: a step of 1e-300 ms overflowed the int64 step count (exit 0 with wrong results).
+  expect_error([](FlowOptions& o) { o.solver.time_step = 1e-303; }, "flow.time_step_ms = 1e-300: must be >= 0.001");
   expect_error([](FlowOptions& o) { o.mechanics.cluster_elastance_factor = {1, 2}; }, "2 elastance factors for 8 clusters");
   expect_error([](FlowOptions& o) { o.breathing.ramp = 5; }, "breathing.ramp_s = 5");
   // Several problems are reported together.
@@ -659,31 +661,3 @@ TEST(FlowOutput, CoarseOutputKeepsEveryPhaseBoundary) {
   EXPECT_NEAR(sol.lung_volume[sol.end_inspiration_step] - sol.lung_volume[0], 600e-6, 1e-12);
 }
 
-TEST(FlowOptions, TableAndFieldFilesAreReadRelativeToTheCaseDirectory) {
-  const auto dir = std::filesystem::temp_directory_path() / "lungdose_flow_test_files";
-  std::filesystem::create_directories(dir);
-  {
-    std::ofstream(dir / "breath.csv") << "time_s,flow_mL_per_s\n0,0\n0.5,400\n1.5,400\n2,0\n2.5,-400\n3.5,-400\n4,0\n";
-    std::ofstream(dir / "stiff.csv") << "cluster_id,E_factor\n0,4\n1,4\n";
-  }
-  const auto tree = flowtest::weibel_tree(5);
-  FlowOptions o;
-  o.case_dir = dir.string();
-  o.breathing.pattern = BreathingPatternKind::Table;
-  o.breathing.table_file = "breath.csv";
-  o.mechanics.cluster_field_file = "stiff.csv";
-  const auto loaded = load_flow_files(o, tree.cluster_count());
-  EXPECT_EQ(loaded.breathing.table_time.size(), 7u);
-  EXPECT_DOUBLE_EQ(loaded.breathing.table_flow[1], 400e-6);
-  ASSERT_EQ(loaded.mechanics.cluster_elastance_factor.size(), std::size_t(tree.cluster_count()));
-  EXPECT_EQ(loaded.mechanics.cluster_elastance_factor[1], 4.0);
-  EXPECT_EQ(loaded.mechanics.cluster_elastance_factor[2], 1.0);
-  FlowReport r;
-  const auto sol = solve_flow(tree, flowtest::weightless(), o, &r);
-  EXPECT_NEAR(r.summary.tidal_volume, 600e-6, 1e-12);  // 0.5 * 0.4 * 0.5 * 2 + 0.4 * 1.0 = 0.6 L
-  EXPECT_NEAR(sol.time.back(), 4.0, 1e-12);
-  // Stiffer clusters 0 and 1 take less air than their neighbours.
-  const std::size_t n = sol.end_inspiration_step;
-  EXPECT_LT(sol.volume(n, 0) - sol.volume(0, 0), 0.8 * (sol.volume(n, 2) - sol.volume(0, 2)));
-  std::filesystem::remove_all(dir);
-}

@@ -195,9 +195,10 @@ TEST(BifurcationTracking, TracerSplitEqualsFlowSplit) {
 }
 
 TEST(TabulatedTransfer, InterpolatesTheTableAndDrivesTheTracker) {
-  const auto table = parse_impaction_table(
-      "# impaction surrogate\nstokes,angle_deg,probability\n0,0,0\n0,60,0\n0.2,0,0.1\n0.2,60,0.3\n1,0,0.5\n1,60,0.9\n",
-      "surrogate.csv");
+  ImpactionTable table;  // P(Stk, angle) on a 3 x 2 grid
+  table.stokes = {0, 0.2, 1};
+  table.angle = {0, 60 * M_PI / 180};
+  table.probability = {0, 0, 0.1, 0.3, 0.5, 0.9};
   ASSERT_EQ(table.stokes.size(), 3u);
   ASSERT_EQ(table.angle.size(), 2u);
   const TabulatedTransfer t(table, "surrogate.csv");
@@ -225,16 +226,22 @@ TEST(TabulatedTransfer, InterpolatesTheTableAndDrivesTheTracker) {
 }
 
 TEST(TabulatedTransfer, RejectsTablesOfTheWrongShapeOrValues) {
-  EXPECT_THROW(parse_impaction_table("stokes,angle_deg,probability\n0,0,0\n0,60,0\n1,0,0.5\n", "t.csv"), InputError);
-  EXPECT_THROW(parse_impaction_table("stokes,angle_deg,probability\n0,0,1.5\n", "t.csv"), InputError);
-  EXPECT_THROW(parse_impaction_table("stokes,angle_deg,probability\n0,100,0.5\n", "t.csv"), InputError);
-  EXPECT_THROW(parse_impaction_table("stokes,angle,p\n0,0,0\n", "t.csv"), InputError);
-  EXPECT_THROW(parse_impaction_table("stokes,angle_deg,probability\n0,0\n", "t.csv"), InputError);
-  EXPECT_THROW(parse_impaction_table("stokes,angle_deg,probability\n0,0,0.1\n0,0,0.2\n", "t.csv"), InputError);
-  EXPECT_THROW(read_impaction_table("/nonexistent.csv"), InputError);
+  // The CSV reader's checks (columns, duplicates, incomplete grids) are in tests/io/test_input_tables.cpp.
+  ImpactionTable t;
+  t.stokes = {0, 1};
+  t.angle = {0, M_PI / 3};
+  t.probability = {0, 0, 0.5};  // 3 values on a 2 x 2 grid
+  EXPECT_THROW(check_impaction_table(t, "t.csv"), InputError);
+  t.probability = {0, 0, 0.5, 1.5};  // outside [0, 1]
+  EXPECT_THROW(check_impaction_table(t, "t.csv"), InputError);
+  t.probability = {0, 0, 0.5, 0.5};
+  t.angle = {0, 100 * M_PI / 180};  // beyond 90 deg
+  EXPECT_THROW(check_impaction_table(t, "t.csv"), InputError);
+  t.angle = {0, M_PI / 3};
+  EXPECT_NO_THROW(check_impaction_table(t, "t.csv"));
   ParticleOptions o;
   o.bifurcation_model = BifurcationModel::Table;
   EXPECT_THROW(o.validate(), InputError);
-  o.bifurcation_table_file = "/nonexistent.csv";
+  o.bifurcation_table_file = "/nonexistent.csv";  // named but not read (io reads it): an InputError, not a file access
   EXPECT_THROW(make_bifurcation_transfer(o), InputError);
 }

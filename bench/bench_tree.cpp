@@ -2,6 +2,9 @@
 // seeds (= alveolar clusters) by setting TreeOptions::cluster_volume = total gas volume / target. The
 // argument is the target cluster count (~2k, 8k, 32k; the default 187 mm^3 gives ~18.7k).
 // items_per_second counts airways built; complexity is fitted against the seed count.
+// BM_BuildTreeDefaultAdult: build_tree with the default options (187 mm^3 clusters, ~18,700 seeds) on
+// the same subject; DESIGN 5 asks for < 5 s (counter design_target_s; timings left the unit tests,
+// where a loaded machine failed them for the wrong reason).
 #include <benchmark/benchmark.h>
 
 #include "adult_subject.hpp"
@@ -38,8 +41,26 @@ void BM_BuildTree(benchmark::State& state) {
   state.counters["clusters_s"] = stats.clusters_time_s;
 }
 
+void BM_BuildTreeDefaultAdult(benchmark::State& state) {
+  const auto& subject = bench::adult_subject();
+  const tree::TreeOptions opts;
+  tree::TreeStats stats;
+  std::int64_t airways = 0;
+  for (auto _ : state) {
+    auto t = tree::build_tree(subject, opts, bench::kSeed, &stats);
+    benchmark::DoNotOptimize(t.radius.data());
+    airways = t.airway_count();
+  }
+  state.SetItemsProcessed(state.iterations() * airways);
+  state.counters["airways"] = double(airways);
+  state.counters["seeds"] = stats.seeds;
+  state.counters["threads"] = stats.threads;
+  state.counters["design_target_s"] = 5.0;
+}
+
 }  // namespace
 
+BENCHMARK(BM_BuildTreeDefaultAdult)->Unit(benchmark::kMillisecond)->MinTime(0.5)->UseRealTime();
 BENCHMARK(BM_BuildTree)
     ->Arg(2000)
     ->Arg(8000)

@@ -120,6 +120,13 @@ void check_plausible_lungs(const Subject& s, const SubjectOptions& opts, const s
                    100 * kMinLobeShare, kLobeNames[l],
                    opts.source == SubjectSource::Surfaces ? "lobe's surface" : "label map (subject.label_map) and the image");
   }
+  for (int l = 0; l < 5; ++l)
+    LD_CHECK_INPUT(count[l] >= kMinLobeVoxels,
+                   "{}: the {} has {} voxel{} of {:.4g} x {:.4g} x {:.4g} mm; a lobe needs at least {} (a 2 x 2 x 2 block) for the airway "
+                   "template: use finer voxels{}",
+                   source_of(s, opts, l), kLobeNames[l], count[l], count[l] == 1 ? "" : "s", s.image.geometry.spacing.x * 1e3,
+                   s.image.geometry.spacing.y * 1e3, s.image.geometry.spacing.z * 1e3, kMinLobeVoxels,
+                   opts.source == SubjectSource::Surfaces ? " (subject.surface_voxel_size_mm)" : "");
 }
 
 /// A CT on which a lobe holds no gas (every voxel at >= 0 HU) leaves its alveolar clusters empty.

@@ -12,9 +12,12 @@ namespace lungdose::geometry {
 ///    the largest adults: about 10 L);
 ///  - every lobe holds at least kMinLobeShare of the lung volume (healthy adults: 6.6 % to 34 %,
 ///    Yamada et al. 2020, Respiration 99:598; data/reference/lobar_volume_fractions.csv).
+///  - every lobe has at least kMinLobeVoxels voxels, a 2 x 2 x 2 block: fewer have no shape the central
+///    airway template can follow (its bronchi aim at the lobe's voxel centres).
 inline constexpr double kMinLungVolume = 0.1e-3;  ///< [m^3]
 inline constexpr double kMaxLungVolume = 20e-3;   ///< [m^3]
 inline constexpr double kMinLobeShare = 0.01;     ///< [-]
+inline constexpr std::size_t kMinLobeVoxels = 8;
 
 /// Relative paths in opts resolve against opts.case_dir. Throws InputError on bad input: unreadable or
 /// inconsistent files, a voxel grid larger than the memory limit (core/memory.hpp; checked before it

@@ -142,7 +142,11 @@ void add_branch(Builder& b, const TemplateContext& ctx, std::int32_t parent, con
   const Vec3 T = region_target(region);
   const Vec3 w = T - P;
   const double d = norm(w);
-  LD_ASSERT(d > 0, "template target of {} coincides with its start", name);
+  // A lobe of a handful of voxels can put the target on the start point: the input is too coarse.
+  LD_CHECK_INPUT(d > 0,
+                 "subject '{}': the central airway template cannot be fitted: the target of the {} coincides with its start, because "
+                 "the lobe has only {} voxel centre(s) there; use a label image or surfaces with finer voxels",
+                 ctx.subject.name, name, region.size());
   double len = std::clamp(weibel_length(gen), 0.3 * d, 0.6 * d);
   if (k == 1 && lobe != 0) {
     // March toward the target (a lobe voxel centre) until the end lies in the lobe.
@@ -232,7 +236,10 @@ CentralAirways fit_central_airways(const geometry::Subject& s, const TreeOptions
     lower.insert(lower.end(), pts[lobe_index(Lobe::RLL)].begin(), pts[lobe_index(Lobe::RLL)].end());
     const Vec3 P = b.distal(rmb), T = region_target(lower);
     const double d = norm(T - P);
-    LD_ASSERT(d > 0, "bronchus intermedius has no length");
+    LD_CHECK_INPUT(d > 0,
+                   "subject '{}': the central airway template cannot be fitted: the bronchus intermedius has no length, because the "
+                   "RML and RLL have only {} voxel centre(s); use a label image or surfaces with finer voxels",
+                   ctx.subject.name, lower.size());
     const double len = std::clamp(weibel_length(2), 0.3 * d, 0.6 * d);
     const std::int32_t bi = b.add_child(rmb, P + (T - P) * (len / d),
                                         std::min(b.ca.radius[rmb], 0.5 * weibel_diameter(2)), "bronchus intermedius");

@@ -11,6 +11,7 @@
 #include <functional>
 
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "core/units.hpp"
 #include "flow/breathing.hpp"
 #include "flow/solve_flow.hpp"
@@ -661,3 +662,53 @@ TEST(FlowOutput, CoarseOutputKeepsEveryPhaseBoundary) {
   EXPECT_NEAR(sol.lung_volume[sol.end_inspiration_step] - sol.lung_volume[0], 600e-6, 1e-12);
 }
 
+
+// ------------------------------------------------------------------------------------------------
+// Memory of the stored solution: estimated from the pattern before anything is allocated
+// ------------------------------------------------------------------------------------------------
+
+TEST(FlowMemory, EstimateCountsTheStepsAndBoundsTheStoredArrays) {
+  const auto tree = flowtest::weibel_tree(8);
+  for (int every : {1, 7}) {
+    FlowOptions o;
+    o.solver.output_every = every;
+    FlowReport r;
+    const auto sol = solve_flow(tree, flowtest::upright(), o, &r);
+    const BreathingPattern pattern(o.breathing);
+    const auto e = estimate_flow_memory(pattern, o.solver, tree.airway_count(), tree.cluster_count());
+    EXPECT_EQ(e.steps, double(r.solver_steps)) << every;
+    // Stored: every k-th step plus phase boundaries and the ends: an upper bound within their number.
+    EXPECT_GE(e.stored_steps, double(sol.steps())) << every;
+    EXPECT_LE(e.stored_steps, double(sol.steps() + pattern.breakpoints().size() + 1)) << every;
+    // 4 bytes per airway and cluster per stored step, as FlowSolution holds them.
+    const double arrays = double((sol.airway_flow.size() + sol.cluster_volume.size()) * sizeof(float));
+    EXPECT_EQ(arrays, double(sol.steps()) * (tree.airway_count() + tree.cluster_count()) * 4.0);
+    EXPECT_GE(e.bytes, arrays);
+    EXPECT_LE(e.bytes, 1.5 * double(sol.bytes()) + 10.0 * e.steps);
+  }
+}
+
+TEST(FlowMemory, CaseThatCannotFitIsRefusedBeforeSolvingNamingItsKeys) {
+  // Reproduction: breathing.exhalation_flow_mL_per_s = 0.001 exhales 600 mL in 6e5 s: 1.2e8 steps of
+  // 5 ms that the solver used to allocate until std::bad_alloc. Refused from the estimate alone.
+  FlowOptions o;
+  o.breathing.exhalation_flow = 0.001 * kMillilitrePerSecond;
+  const BreathingPattern slow(o.breathing);
+  const auto e = estimate_flow_memory(slow, o.solver, 35000, 17500);
+  EXPECT_NEAR(e.steps, 1.2e8, 1e6);
+  try {
+    check_flow_memory(slow, o, 35000, 17500);
+    FAIL() << "no error for " << lungdose::format_bytes(e.bytes);
+  } catch (const InputError& err) {
+    const std::string what = err.what();
+    for (const char* key : {"flow: the stored airflow solution needs about", "flow.time_step_ms = 5 ms", "flow.output_every = 1",
+                            "35000 airways + 17500 clusters", "breathing.exhalation_flow_mL_per_s", "run.max_memory_GB"})
+      EXPECT_NE(what.find(key), std::string::npos) << key << " in " << what;
+  }
+  // A small case under a tiny limit: solve_flow refuses it before the time loop.
+  lungdose::set_memory_limit(1e-6);  // 1 kB
+  FlowOptions small;
+  EXPECT_THROW(solve_flow(flowtest::weibel_tree(3), flowtest::upright(), small), InputError);
+  lungdose::set_memory_limit(0);  // back to the default
+  EXPECT_NO_THROW(solve_flow(flowtest::weibel_tree(3), flowtest::upright(), small));
+}

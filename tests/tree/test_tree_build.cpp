@@ -81,7 +81,7 @@ void expect_adult_targets(const nlohmann::json& j, int min_airways, int max_airw
   EXPECT_LE(j["terminal_diameter_mm"]["mean"].get<double>(), 0.6);
   EXPECT_GE(j["length_to_diameter"]["mean"].get<double>(), 2);
   EXPECT_LE(j["length_to_diameter"]["mean"].get<double>(), 4);
-  EXPECT_LT(j["growth_time_s"].get<double>(), 5.0) << "DESIGN 5: tree growth < 5 s";
+  // The growth time (DESIGN 5: < 5 s) is measured by BM_BuildTree in bench/bench_tree.cpp.
 }
 
 }  // namespace
@@ -197,7 +197,6 @@ TEST(TreeBuild, RealLobeSurfacesHoldEveryTreeProperty) {
   EXPECT_LE(j["terminal_generation"]["max"].get<int>(), 30);
   EXPECT_GE(j["branching_angle_deg"]["mean"].get<double>(), 30);
   EXPECT_LE(j["branching_angle_deg"]["mean"].get<double>(), 45);
-  EXPECT_LT(j["growth_time_s"].get<double>(), 10.0);
 }
 
 TEST(TreeBuild, LobeWithoutVoxelsIsAnInputError) {

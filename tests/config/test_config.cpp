@@ -127,3 +127,44 @@ TEST(Config, DocsConfigMdIsUpToDate) {
   EXPECT_EQ(ss.str(), schema_markdown())
       << "docs/config.md is stale: run `build/lungdose config --markdown > docs/config.md`";
 }
+
+TEST(Config, CaseFileThatIsADirectoryIsAnInputError) {
+  // Reproduction: `lungdose run some_directory/` used to read an empty case and run the default.
+  const auto dir = std::filesystem::temp_directory_path() / "lungdose_config_dir";
+  std::filesystem::create_directories(dir);
+  try {
+    load_case(dir.string() + "/");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir.string() + "/: is a directory, not a case file"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Config, IntegerKeysAreComparedAsIntegers) {
+  // Reproduction: run.seed = 2^62 + 1 passed the documented maximum 2^62 (both are the same double).
+  const auto e = error_of("", {"run.seed=4611686018427387905"});
+  EXPECT_NE(e.find("--set: run.seed = 4611686018427387905: outside the valid range ([0, 4611686018427387904])"), std::string::npos) << e;
+  EXPECT_EQ(load_case_text("", "case.toml", {"run.seed=4611686018427387904"}).run.seed, std::uint64_t(1) << 62);
+  EXPECT_NE(error_of("[run]\nseed = -1\n").find("run.seed = -1: outside"), std::string::npos);
+  EXPECT_NE(error_of("[breathing]\nnumber_of_breaths = 101\n").find("outside the valid range ([1, 100])"), std::string::npos);
+}
+
+TEST(Config, DeeplyNestedKeysAreRefusedBeforeParsing) {
+  // Reproduction: 100,000 nested dotted keys overflowed the stack inside toml++ (SIGSEGV).
+  std::string deep;
+  for (int i = 0; i < 100000; ++i) deep += "a.";
+  const auto e = error_of("# a comment\n" + deep + "a = 1\n");
+  EXPECT_NE(e.find("case.toml:2: a dotted key or table name nested more than 64 deep"), std::string::npos) << e;
+  EXPECT_NE(error_of("[" + deep + "a]\n").find("nested more than 64 deep"), std::string::npos);
+  EXPECT_NE(error_of("x = " + std::string(100000, '[') + std::string(100000, ']') + "\n").find("arrays or inline tables nested more than 64"),
+            std::string::npos);
+  EXPECT_NE(error_of("", {"run.name=" + std::string(1000, '[')}).find("--set run.name:1: arrays or inline tables nested"),
+            std::string::npos);
+  // Dots inside strings, comments and numbers are not key parts; 64 parts are still accepted (as unknown keys).
+  std::string text = "[run]\nname = \"" + deep.substr(0, 400) + "\" # " + deep.substr(0, 400) + "\n";
+  EXPECT_EQ(load_case_text(text, "case.toml").run.name, deep.substr(0, 400));
+  std::string k64;
+  for (int i = 0; i < 63; ++i) k64 += "b.";
+  EXPECT_NE(error_of(k64 + "b = 1.5\n").find("unknown key"), std::string::npos);
+}

@@ -1,0 +1,278 @@
+// Robustness of the command line against bad input, one test per finding of issue 13: each input of
+// tests/cli/data/robustness/ (README.md there says how each was made) must end with exit status 2
+// and a message naming the file or the key and the reason, never a signal, an assertion (exit 1), a
+// hang or a run that succeeds with wrong results. Runs the real binary (LUNGDOSE_BINARY).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kData = fs::path(LUNGDOSE_SOURCE_DIR) / "tests/cli/data/robustness";
+
+struct Result {
+  int status = -1;  ///< exit status; -1 when killed by a signal
+  std::string out;  ///< stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(LUNGDOSE_BINARY) + " " + args + " --quiet 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), int(buf.size()), p)) r.out += buf.data();
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+fs::path scratch(const std::string& name) {
+  const auto d = fs::temp_directory_path() / ("lungdose_robust_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+
+/// Write `toml` as d/case.toml and run `command` on it into d/out.
+Result run_case(const fs::path& d, const std::string& toml, const std::string& command = "run", const std::string& extra = "") {
+  std::ofstream(d / "case.toml") << toml;
+  return run(command + " " + (d / "case.toml").string() + " --out " + (d / "out").string() + " " + extra);
+}
+
+std::string label_case(const fs::path& image, const std::string& more = "") {
+  return "[subject]\nsource = \"label_image\"\nlabel_image = \"" + image.string() + "\"\n" + more;
+}
+
+/// The valid lobe surfaces, with `lobe` replaced by `file`.
+std::string surface_case(const std::string& lobe = "", const fs::path& file = {}) {
+  std::string c = "[subject]\nsource = \"surfaces\"\n[subject.surfaces]\n";
+  for (const char* l : {"RUL", "RML", "RLL", "LUL", "LLL"})
+    c += std::string(l) + " = \"" + (l == lobe ? file : kData / "valid" / (std::string(l) + ".stl")).string() + "\"\n";
+  return c;
+}
+
+/// Exit status 2 and every piece of `needles` in the message.
+void expect_input_error(const Result& r, const std::vector<std::string>& needles) {
+  EXPECT_EQ(r.status, 2) << r.out;
+  for (const auto& n : needles) EXPECT_TRUE(contains(r.out, n)) << "missing \"" << n << "\" in: " << r.out;
+  EXPECT_FALSE(contains(r.out, "internal error")) << r.out;
+}
+
+}  // namespace
+
+// --- the valid inputs the reproducers modify pass every new check ---------------------------------
+
+TEST(Robustness, ValidLabelImageAndSurfacesBuildASubject) {
+  const auto d = scratch("valid");
+  const auto a = run_case(d, label_case(kData / "valid/labels.nii.gz"), "subject");
+  EXPECT_EQ(a.status, 0) << a.out;
+  const auto b = run_case(d, surface_case(), "subject");
+  EXPECT_EQ(b.status, 0) << b.out;
+}
+
+// --- case file ------------------------------------------------------------------------------------
+
+TEST(Robustness, DirectoryAsCaseFile) {
+  const auto d = scratch("casedir");
+  expect_input_error(run("run " + d.string() + "/ --out " + (d / "out").string()), {d.string() + "/: is a directory, not a case file"});
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+TEST(Robustness, HundredThousandNestedDottedKeys) {
+  const auto d = scratch("deepkeys");
+  std::string deep;
+  for (int i = 0; i < 100000; ++i) deep += "a.";
+  expect_input_error(run_case(d, deep + "a = 1\n"), {"case.toml:1: a dotted key or table name nested more than 64 deep"});
+}
+
+TEST(Robustness, SeedAboveTwoToThe62) {
+  expect_input_error(run("subject --set run.seed=4611686018427387905 --out /tmp/lungdose_robust_never"),
+                     {"run.seed = 4611686018427387905: outside the valid range ([0, 4611686018427387904])"});
+}
+
+// --- flow: step counts and memory -------------------------------------------------------------------
+
+TEST(Robustness, TimeStepThatOverflowsTheStepCount) {
+  expect_input_error(run("flow --set flow.time_step_ms=1e-300 --out /tmp/lungdose_robust_never"),
+                     {"flow.time_step_ms = 1e-300: outside the valid range ([0.001, 1000], ms)"});
+}
+
+// The memory estimates are compared with an explicit run.max_memory_GB so that the result does not
+// depend on the machine's memory (the default limit is tested in tests/core/test_memory.cpp).
+TEST(Robustness, TinyTimeStepIsRefusedByItsMemoryEstimate) {
+  const auto d = scratch("dt");
+  expect_input_error(run("flow --set flow.time_step_ms=0.001 --set run.max_memory_GB=8 --out " + (d / "out").string()),
+                     {"flow: the stored airflow solution needs about", "flow.time_step_ms = 0.001 ms", "flow.output_every",
+                      "run.max_memory_GB = 8"});
+  EXPECT_FALSE(fs::exists(d / "out" / "flow.csv"));
+}
+
+TEST(Robustness, HundredBreathsAreRefusedByTheirMemoryEstimate) {
+  expect_input_error(run("run --set breathing.number_of_breaths=100 --set run.max_memory_GB=8 --out /tmp/lungdose_robust_b100"),
+                     {"needs about", "breathing.number_of_breaths", "run.max_memory_GB = 8"});
+}
+
+TEST(Robustness, SlowExhalationIsRefusedByItsMemoryEstimate) {
+  expect_input_error(run("run --set breathing.exhalation_flow_mL_per_s=0.001 --set run.max_memory_GB=8 --out /tmp/lungdose_robust_ex"),
+                     {"6e+05 s of breathing", "breathing.exhalation_flow_mL_per_s"});
+}
+
+TEST(Robustness, BreathingTableLastingTenMillionSeconds) {
+  const auto d = scratch("table");
+  const auto table = kData / "breathing-table-1e7s-badalloc.csv";
+  expect_input_error(
+      run_case(d, "[breathing]\npattern = \"table\"\ntable_file = \"" + table.string() + "\"\n[run]\nmax_memory_GB = 8\n", "flow"),
+      {"1e+07 s of breathing", "the last time of breathing.table_file = \"" + table.string() + "\""});
+}
+
+TEST(Robustness, ParticlesThatCannotFitAreRefusedBeforeTracking) {
+  expect_input_error(run("run --set particles.count=1000000000 --set run.max_memory_GB=8 --out /tmp/lungdose_robust_particles"),
+                     {"the stored flow solution with the particle arrays", "1e+09 particles", "particles.count"});
+}
+
+// --- tables -----------------------------------------------------------------------------------------
+
+TEST(Robustness, SizeTableWithFractionsOf1e308) {
+  const auto d = scratch("sizes");
+  const auto table = kData / "sizetable-1e308-assert.csv";
+  expect_input_error(run_case(d, "[aerosol]\ndistribution = \"table\"\nsize_table = \"" + table.string() + "\"\n"),
+                     {table.string() + ": the mass fractions sum to inf"});
+}
+
+TEST(Robustness, DirectoryAsCsvTable) {
+  const auto d = scratch("csvdir");
+  fs::create_directories(d / "sizes.csv");
+  expect_input_error(run_case(d, "[aerosol]\ndistribution = \"table\"\nsize_table = \"sizes.csv\"\n"),
+                     {(d / "sizes.csv").string() + ": cannot read the size table (aerosol.size_table): it is a directory"});
+}
+
+// --- NIfTI label images and CTs ---------------------------------------------------------------------
+
+TEST(Robustness, BadNiftiHeadersAndDataNameTheFileAndTheField) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"nifti-nan-sform-abort.nii.gz", "srow_x[0] = nan is not finite"},
+      {"nifti-nan-qoffset.nii.gz", "qoffset_x = nan is not finite (the origin of the image"},
+      {"nifti-truncated-data-exit0.nii.gz", "truncated image: its header's 60 x 40 x 60 voxels of 1 byte from vox_offset 352 need 144352 bytes, "
+                                            "the file holds 134272"},
+      {"nifti-truncated-file.nii.gz", "truncated image"},
+      {"nifti-corrupt-gzip.nii.gz", "corrupt compressed (gzip) data"},
+      {"nifti-dim-zero.nii.gz", "dim[1] = 0: the image has no voxels along axis 0"},
+      {"nifti-vox-offset-1e9.nii.gz", "from vox_offset 1e+09 need 1000144000 bytes"},
+      {"nifti-pixdim-1e-30-exit0.nii.gz", "the lungs measure 7.273e-89 mL"},
+      {"nifti-pixdim-1e30.nii.gz", "check the voxel spacing in the image header (1e+30 x 1e+30 x 1e+30 mm)"},
+      {"nifti-one-voxel-per-lobe-assert.nii.gz", "the lungs measure 0.32 mL (5 lung voxels of 64 mm^3)"},
+  };
+  const auto d = scratch("nifti");
+  for (const auto& [file, reason] : cases) {
+    SCOPED_TRACE(file);
+    const auto r = run_case(d, label_case(kData / file), "subject");
+    expect_input_error(r, {(kData / file).string() + ": ", reason});
+    EXPECT_FALSE(contains(r.out, "no voxels for lobe")) << r.out;
+    EXPECT_FALSE(contains(r.out, "tree.cluster_volume_mm3")) << r.out;
+  }
+}
+
+TEST(Robustness, NiftiClaimingFourGigabytesOnATruncatedFile) {
+  const auto d = scratch("nifti4g");
+  const auto file = kData / "nifti-claims-4GB-truncated.nii.gz";
+  // Refused from its header before anything is allocated: by the memory limit ...
+  expect_input_error(run_case(d, label_case(file, "[run]\nmax_memory_GB = 8\n"), "subject"),
+                     {file.string() + ": the image needs about 64 GB (2000 x 2000 x 1000 voxels x 16 bytes)", "run.max_memory_GB = 8"});
+  // ... or, on a machine that could hold it, because the file holds a few kB of the 4 GB it claims.
+  expect_input_error(run_case(d, label_case(file, "[run]\nmax_memory_GB = 1000\n"), "subject"),
+                     {file.string() + ": truncated image", "need 4000000352 bytes, the file holds 144352"});
+}
+
+TEST(Robustness, CtWithoutGasNamesTheCtFile) {
+  const auto d = scratch("ct");
+  const auto labels = kData / "valid/labels.nii.gz";
+  const auto zero = kData / "ct-zero-hu.nii.gz", nan = kData / "ct-nan.nii.gz";
+  expect_input_error(run_case(d, label_case(labels, "ct_image = \"" + zero.string() + "\"\n"), "flow"),
+                     {zero.string() + ": the RUL holds no gas", "subject.ct_image"});
+  expect_input_error(run_case(d, label_case(labels, "ct_image = \"" + nan.string() + "\"\n"), "flow"),
+                     {nan.string() + ": 144000 of the 144000 voxels are NaN or infinite"});
+}
+
+// --- STL lobe surfaces ------------------------------------------------------------------------------
+
+TEST(Robustness, DirectoryAsLobeSurface) {
+  const auto d = scratch("stldir");
+  fs::create_directories(d / "RUL.stl");
+  expect_input_error(run_case(d, surface_case("RUL", d / "RUL.stl"), "subject"),
+                     {(d / "RUL.stl").string() + ": is a directory, not an STL file"});
+}
+
+TEST(Robustness, HugeOrFarLobeSurfacesNameTheLobe) {
+  const auto d = scratch("stlfar");
+  for (const char* file : {"stl-huge-coords-exit1.stl", "stl-far-lobe-exit1.stl"}) {
+    SCOPED_TRACE(file);
+    expect_input_error(run_case(d, surface_case("LLL", kData / file), "subject"),
+                       {"subject: the voxel grid around the lobe surfaces needs", "subject.surface_voxel_size_mm = 2 mm",
+                        "the LLL surface " + (kData / file).string(), "subject.surface_unit_mm = 1"});
+  }
+}
+
+TEST(Robustness, SurfaceUnitOfTenMetresNamesTheUnitKey) {
+  const auto d = scratch("stlunit");
+  expect_input_error(run_case(d, surface_case(), "subject", "--set subject.surface_unit_mm=10000"),
+                     {"subject: the voxel grid around the lobe surfaces needs", "subject.surface_unit_mm = 10000"});
+}
+
+TEST(Robustness, LobeSurfaceOfASingleVoxel) {
+  const auto d = scratch("stlone");
+  const auto file = kData / "stl-one-voxel.stl";
+  expect_input_error(run_case(d, surface_case("RML", file), "subject"),
+                     {file.string() + ": the RML measures 0.008 mL (1 voxel)", "every lobe must hold at least 1 %"});
+}
+
+// --- output folder ------------------------------------------------------------------------------------
+
+TEST(Robustness, UnwritableOutputFolderGivesTheReason) {
+  // As root, permissions do not stop a write: /proc/self/fdinfo is a folder no one can create files in.
+  fs::path out = "/proc/self/fdinfo";
+  const auto d = scratch("readonly");
+  if (geteuid() != 0) {
+    fs::create_directories(d / "ro");
+    fs::permissions(d / "ro", fs::perms::owner_read | fs::perms::owner_exec);
+    out = d / "ro";
+  }
+  const auto r = run("subject --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_TRUE(contains(r.out, "cannot open for writing: ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "Permission denied") || contains(r.out, "No such file or directory")) << r.out;
+  if (fs::exists(d / "ro")) fs::permissions(d / "ro", fs::perms::owner_all, fs::perm_options::replace);
+}
+
+TEST(Robustness, ReusedOutputFolderIsCleanedAndMarkedUntilTheRunCompletes) {
+  const auto d = scratch("reuse");
+  const auto out = d / "out";
+  fs::create_directories(out);
+  // What an interrupted earlier run leaves: its summary.json and a temporary file of a process that has gone.
+  std::ofstream(out / "summary.json") << "{\"stale\": true}\n";
+  std::ofstream(out / ".tree.tmp2147483646-18.vtp") << "half";
+  // A run that fails after the subject (the flow memory check) leaves no summary.json but the marker.
+  const auto failed = run("flow --set flow.time_step_ms=0.001 --set run.max_memory_GB=1 --out " + out.string());
+  ASSERT_EQ(failed.status, 2) << failed.out;
+  EXPECT_FALSE(fs::exists(out / ".tree.tmp2147483646-18.vtp"));
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(fs::exists(out / "subject.json"));
+  EXPECT_TRUE(fs::exists(out / "run_incomplete.txt"));
+  // A run that completes writes summary.json last and removes the marker.
+  const auto ok = run("subject --out " + out.string());
+  ASSERT_EQ(ok.status, 0) << ok.out;
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_FALSE(fs::exists(out / "run_incomplete.txt"));
+  for (const auto& e : fs::directory_iterator(out)) EXPECT_FALSE(contains(e.path().filename().string(), ".tmp")) << e.path();
+}

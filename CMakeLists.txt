@@ -102,3 +102,14 @@ if(LUNGDOSE_BUILD_BENCH)
     target_compile_definitions(lungdose_bench PRIVATE LUNGDOSE_REFERENCE_DIR="${LUNGDOSE_REFERENCE_DIR}")
   endif()
 endif()
+
+# A mutation fuzzer over the case parser (tests/fuzz/): a short deterministic run with the tests;
+# `scripts/test --sanitize` runs it longer under ASan and UBSan.
+if(LUNGDOSE_BUILD_TESTS)
+  add_executable(fuzz_case tests/fuzz/fuzz_case.cpp)
+  target_link_libraries(fuzz_case PRIVATE lungdose_config)
+  target_compile_options(fuzz_case PRIVATE ${LUNGDOSE_WARNINGS})
+  add_test(NAME Fuzz.CaseParser COMMAND fuzz_case ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/corpus --iterations 3000
+           --crashes ${CMAKE_CURRENT_BINARY_DIR}/fuzz-crashes)
+  set_tests_properties(Fuzz.CaseParser PROPERTIES TIMEOUT 300)
+endif()

@@ -164,29 +164,29 @@ void check_nifti_header(const std::string& path) {
   const bool floating = datatype == 16 || datatype == 64;
   double have = sizeof h, non_finite = 0;
   std::vector<unsigned char> buf(std::size_t(1) << 20);
-  std::vector<unsigned char> value;  // a float value split across two reads
+  unsigned char value[8];  // the bytes of one voxel value, which may straddle two reads
+  int filled = 0;
   while (have < need) {
     const int got = gzread(f, buf.data(), unsigned(buf.size()));
     if (got < 0) throw InputError(fmt::format("{}: corrupt compressed (gzip) data: {}", path, gz_reason()));
     if (got == 0) break;
     if (floating) {
       // niftilib reads a NaN or infinite float voxel as 0 without a word: count them here.
-      for (int i = 0; i < got; ++i) {
-        const double at = have + i;
-        if (at < begin || at >= need) continue;
-        value.push_back(buf[std::size_t(i)]);
-        if (int(value.size()) < bytes) continue;
-        if (swap) std::reverse(value.begin(), value.end());
+      const auto from = std::size_t(std::max(0.0, begin - have)), to = std::size_t(std::min(double(got), need - have));
+      for (std::size_t i = from; i < to; ++i) {
+        value[filled++] = buf[i];
+        if (filled < bytes) continue;
+        filled = 0;
+        if (swap) std::reverse(value, value + bytes);
         double v;
         if (bytes == 4) {
           float x;
-          std::memcpy(&x, value.data(), 4);
+          std::memcpy(&x, value, 4);
           v = x;
         } else {
-          std::memcpy(&v, value.data(), 8);
+          std::memcpy(&v, value, 8);
         }
         if (!std::isfinite(v)) ++non_finite;
-        value.clear();
       }
     }
     have += got;

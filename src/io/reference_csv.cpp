@@ -4,8 +4,6 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "core/error.hpp"
 #include "io/csv.hpp"
@@ -85,11 +83,7 @@ std::vector<analysis::ReferenceFraction> parse_reference_fractions(std::string_v
 }
 
 std::vector<analysis::ReferenceFraction> read_reference_fractions(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read reference data", path.string()));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_reference_fractions(ss.str(), path.string());
+  return parse_reference_fractions(read_text_file(path, "the measured fractions (measured)"), path.string());
 }
 
 nlohmann::json metrics_json(const analysis::ComparisonMetrics& m) {

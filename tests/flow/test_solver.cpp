@@ -11,6 +11,7 @@
 #include <functional>
 
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "core/units.hpp"
 #include "flow/breathing.hpp"
 #include "flow/solve_flow.hpp"
@@ -549,8 +550,8 @@ TEST(FlowSolve, NonConvergenceGivesAClearErrorNamingTheTime) {
   const auto tree = flowtest::weibel_tree(8);
   FlowOptions o;
   o.breathing.pattern = BreathingPatternKind::Table;
-  parse_flow_table_csv("time_s,flow_mL_per_s\n0,1000\n0.3,1000\n0.4,-1000\n0.7,-1000\n", "step.csv", o.breathing.table_time,
-                       o.breathing.table_flow);
+  o.breathing.table_time = {0, 0.3, 0.4, 0.7};
+  o.breathing.table_flow = {1000e-6, 1000e-6, -1000e-6, -1000e-6};
   o.solver.newton_max_iterations = 1;
   try {
     solve_flow(tree, flowtest::upright(), o);
@@ -594,7 +595,9 @@ TEST(FlowOptions, BadOptionsAreInputErrorsNamingTheKey) {
         o.breathing.pattern = BreathingPatternKind::Table;
         o.breathing.table_file = "/nonexistent/breath.csv";
       },
-      "cannot open");
+      "breathing.table_file = \"/nonexistent/breath.csv\": the table has not been read");  // io reads files, not the stage
+  // Reproduction: a step of 1e-300 ms overflowed the int64 step count (exit 0 with wrong results).
+  expect_error([](FlowOptions& o) { o.solver.time_step = 1e-303; }, "flow.time_step_ms = 1e-300: must be >= 0.001");
   expect_error([](FlowOptions& o) { o.mechanics.cluster_elastance_factor = {1, 2}; }, "2 elastance factors for 8 clusters");
   expect_error([](FlowOptions& o) { o.breathing.ramp = 5; }, "breathing.ramp_s = 5");
   // Several problems are reported together.
@@ -659,31 +662,53 @@ TEST(FlowOutput, CoarseOutputKeepsEveryPhaseBoundary) {
   EXPECT_NEAR(sol.lung_volume[sol.end_inspiration_step] - sol.lung_volume[0], 600e-6, 1e-12);
 }
 
-TEST(FlowOptions, TableAndFieldFilesAreReadRelativeToTheCaseDirectory) {
-  const auto dir = std::filesystem::temp_directory_path() / "lungdose_flow_test_files";
-  std::filesystem::create_directories(dir);
-  {
-    std::ofstream(dir / "breath.csv") << "time_s,flow_mL_per_s\n0,0\n0.5,400\n1.5,400\n2,0\n2.5,-400\n3.5,-400\n4,0\n";
-    std::ofstream(dir / "stiff.csv") << "cluster_id,E_factor\n0,4\n1,4\n";
+
+// ------------------------------------------------------------------------------------------------
+// Memory of the stored solution: estimated from the pattern before anything is allocated
+// ------------------------------------------------------------------------------------------------
+
+TEST(FlowMemory, EstimateCountsTheStepsAndBoundsTheStoredArrays) {
+  const auto tree = flowtest::weibel_tree(8);
+  for (int every : {1, 7}) {
+    FlowOptions o;
+    o.solver.output_every = every;
+    FlowReport r;
+    const auto sol = solve_flow(tree, flowtest::upright(), o, &r);
+    const BreathingPattern pattern(o.breathing);
+    const auto e = estimate_flow_memory(pattern, o.solver, tree.airway_count(), tree.cluster_count());
+    EXPECT_EQ(e.steps, double(r.solver_steps)) << every;
+    // Stored: every k-th step plus phase boundaries and the ends: an upper bound within their number.
+    EXPECT_GE(e.stored_steps, double(sol.steps())) << every;
+    EXPECT_LE(e.stored_steps, double(sol.steps() + pattern.breakpoints().size() + 1)) << every;
+    // 4 bytes per airway and cluster per stored step, as FlowSolution holds them.
+    const double arrays = double((sol.airway_flow.size() + sol.cluster_volume.size()) * sizeof(float));
+    EXPECT_EQ(arrays, double(sol.steps()) * (tree.airway_count() + tree.cluster_count()) * 4.0);
+    EXPECT_GE(e.bytes, arrays);
+    EXPECT_LE(e.bytes, 1.5 * double(sol.bytes()) + 10.0 * e.steps);
   }
-  const auto tree = flowtest::weibel_tree(5);
+}
+
+TEST(FlowMemory, CaseThatCannotFitIsRefusedBeforeSolvingNamingItsKeys) {
+  // Reproduction: breathing.exhalation_flow_mL_per_s = 0.001 exhales 600 mL in 6e5 s: 1.2e8 steps of
+  // 5 ms that the solver used to allocate until std::bad_alloc. Refused from the estimate alone.
   FlowOptions o;
-  o.case_dir = dir.string();
-  o.breathing.pattern = BreathingPatternKind::Table;
-  o.breathing.table_file = "breath.csv";
-  o.mechanics.cluster_field_file = "stiff.csv";
-  const auto loaded = load_flow_files(o, tree.cluster_count());
-  EXPECT_EQ(loaded.breathing.table_time.size(), 7u);
-  EXPECT_DOUBLE_EQ(loaded.breathing.table_flow[1], 400e-6);
-  ASSERT_EQ(loaded.mechanics.cluster_elastance_factor.size(), std::size_t(tree.cluster_count()));
-  EXPECT_EQ(loaded.mechanics.cluster_elastance_factor[1], 4.0);
-  EXPECT_EQ(loaded.mechanics.cluster_elastance_factor[2], 1.0);
-  FlowReport r;
-  const auto sol = solve_flow(tree, flowtest::weightless(), o, &r);
-  EXPECT_NEAR(r.summary.tidal_volume, 600e-6, 1e-12);  // 0.5 * 0.4 * 0.5 * 2 + 0.4 * 1.0 = 0.6 L
-  EXPECT_NEAR(sol.time.back(), 4.0, 1e-12);
-  // Stiffer clusters 0 and 1 take less air than their neighbours.
-  const std::size_t n = sol.end_inspiration_step;
-  EXPECT_LT(sol.volume(n, 0) - sol.volume(0, 0), 0.8 * (sol.volume(n, 2) - sol.volume(0, 2)));
-  std::filesystem::remove_all(dir);
+  o.breathing.exhalation_flow = 0.001 * kMillilitrePerSecond;
+  const BreathingPattern slow(o.breathing);
+  const auto e = estimate_flow_memory(slow, o.solver, 35000, 17500);
+  EXPECT_NEAR(e.steps, 1.2e8, 1e6);
+  try {
+    check_flow_memory(slow, o, 35000, 17500);
+    FAIL() << "no error for " << lungdose::format_bytes(e.bytes);
+  } catch (const InputError& err) {
+    const std::string what = err.what();
+    for (const char* key : {"flow: the stored airflow solution needs about", "flow.time_step_ms = 5 ms", "flow.output_every = 1",
+                            "35000 airways + 17500 clusters", "breathing.exhalation_flow_mL_per_s", "run.max_memory_GB"})
+      EXPECT_NE(what.find(key), std::string::npos) << key << " in " << what;
+  }
+  // A small case under a tiny limit: solve_flow refuses it before the time loop.
+  lungdose::set_memory_limit(1e-6);  // 1 kB
+  FlowOptions small;
+  EXPECT_THROW(solve_flow(flowtest::weibel_tree(3), flowtest::upright(), small), InputError);
+  lungdose::set_memory_limit(0);  // back to the default
+  EXPECT_NO_THROW(solve_flow(flowtest::weibel_tree(3), flowtest::upright(), small));
 }

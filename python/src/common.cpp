@@ -1,3 +1,4 @@
+#include "io/input_tables.hpp"
 #include "common.hpp"
 
 #include <fmt/format.h>
@@ -21,7 +22,9 @@ config::CaseConfig CaseObject::load(const std::vector<std::pair<std::string, std
   std::vector<std::string> sets;
   sets.reserve(ov.size());
   for (const auto& [k, v] : ov) sets.push_back(k + "=" + v);
-  return from_text ? config::load_case_text(text, text_name, sets) : config::load_case(path, sets);
+  auto cfg = from_text ? config::load_case_text(text, text_name, sets) : config::load_case(path, sets);
+  io::load_case_tables(cfg);  // the input tables the case names (breathing, size, impaction), as the CLI does
+  return cfg;
 }
 
 std::vector<std::string> CaseObject::override_strings() const {

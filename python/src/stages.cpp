@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "io/input_tables.hpp"
 #include "common.hpp"
 #include "core/error.hpp"
 #include "core/parallel.hpp"
@@ -62,7 +63,8 @@ std::shared_ptr<FlowData> solve_flow(const CaseObject& c, const std::shared_ptr<
   return run_stage("flow", threads, progress, [&] {
     auto d = std::make_shared<FlowData>();
     d->tree = tree;
-    d->options = flow::load_flow_files(cfg.flow, tree->tree.cluster_count());
+    d->options = cfg.flow;
+    io::load_cluster_field(d->options, tree->tree.cluster_count());
     d->solution = flow::solve_flow(tree->tree, tree->subject->subject, d->options, &d->report);
     d->summary = flow::flow_summary_json(d->solution, d->report);
     d->inputs = stage_inputs(cfg, Stage::Flow);

@@ -1,6 +1,8 @@
 // `lungdose validate`: datasets, runs and outputs (see validation.hpp).
 #include "io/validation.hpp"
 
+#include "io/input_tables.hpp"
+
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -456,6 +458,7 @@ ValidationSummary run_validation(const std::vector<ValidationDataset>& datasets,
       w.point = pi;
       try {
         w.cfg = config::load_case(opt.case_file, d.points[pi].overrides);
+        load_case_tables(w.cfg);
         w.flow_key = stage_keys(w.cfg, w.subject_key, w.tree_key);
         w.duration = flow::BreathingPattern(w.cfg.flow.breathing).duration();
         mine.push_back(std::move(w));
@@ -529,7 +532,8 @@ ValidationSummary run_validation(const std::vector<ValidationDataset>& datasets,
           have_flow.clear();
           flow.reset();
           Stopwatch fw;
-          const auto flow_opts = flow::load_flow_files(cfg.flow, airways->cluster_count());
+          auto flow_opts = cfg.flow;
+          load_cluster_field(flow_opts, airways->cluster_count());
           flow = flow::solve_flow(*airways, *subject, flow_opts);
           breaths = inhalation_breaths(flow_opts);
           windows = analysis::breath_windows(*flow);

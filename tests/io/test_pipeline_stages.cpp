@@ -6,6 +6,7 @@
 
 #include "config/load.hpp"
 #include "geometry/build_subject.hpp"
+#include "io/input_tables.hpp"
 #include "io/pipeline.hpp"
 
 namespace lungdose::io {
@@ -42,7 +43,8 @@ TEST(PipelineStages, StagesOneByOneEqualThePipeline) {
 
   const auto subject = geometry::build_subject(cfg.subject);
   const auto airways = tree::build_tree(subject, cfg.tree, cfg.run.seed);
-  const auto flow_options = flow::load_flow_files(cfg.flow, airways.cluster_count());
+  auto flow_options = cfg.flow;
+  load_cluster_field(flow_options, airways.cluster_count());
   const auto flow = flow::solve_flow(airways, subject, flow_options);
   const auto inhaled = inhaled_particles(cfg, flow_options);
   particles::TrackReport report;

@@ -20,6 +20,7 @@ import base64
 import csv
 import json
 import os
+import zlib
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -32,16 +33,34 @@ _VTK_TYPES = {
 }
 
 
-def _decode(array, path, header):
-    """One inline binary DataArray (base64 of a byte-count header and the raw little-endian bytes)."""
+def _decode(array, path, header, compressed):
+    """One inline binary DataArray: base64 of a byte-count header and the raw little-endian bytes, or,
+    with vtkZLibDataCompressor, base64 of the block header [blocks, block size, last block size,
+    compressed sizes...] followed by base64 of the zlib blocks (src/io/vtk.cpp)."""
     if array.get("format") != "binary":
         raise ValueError(f"{path}: DataArray {array.get('Name')!r}: format {array.get('format')!r} "
                          f"is not supported (lungdose writes inline binary)")
-    raw = base64.b64decode("".join((array.text or "").split()))
+    text = "".join((array.text or "").split())
     hdr = np.dtype(header)
-    nbytes = int(np.frombuffer(raw[:hdr.itemsize], dtype=hdr)[0])
+    if compressed:
+        def b64_len(nbytes):
+            return 4 * ((nbytes + 2) // 3)
+        first = base64.b64decode(text[:b64_len(3 * hdr.itemsize)])
+        blocks = int(np.frombuffer(first[:hdr.itemsize], dtype=hdr)[0])
+        head_chars = b64_len((3 + blocks) * hdr.itemsize)
+        head = np.frombuffer(base64.b64decode(text[:head_chars]), dtype=hdr)
+        body = base64.b64decode(text[head_chars:])
+        parts, offset = [], 0
+        for size in head[3:3 + blocks]:
+            parts.append(zlib.decompress(body[offset:offset + int(size)]))
+            offset += int(size)
+        raw = b"".join(parts)
+    else:
+        buf = base64.b64decode(text)
+        nbytes = int(np.frombuffer(buf[:hdr.itemsize], dtype=hdr)[0])
+        raw = buf[hdr.itemsize:hdr.itemsize + nbytes]
     dtype = np.dtype(_VTK_TYPES[array.get("type")])
-    values = np.frombuffer(raw[hdr.itemsize:hdr.itemsize + nbytes], dtype=dtype.newbyteorder("<")).astype(dtype)
+    values = np.frombuffer(raw, dtype=dtype.newbyteorder("<")).astype(dtype)
     comps = int(array.get("NumberOfComponents", "1"))
     return values.reshape(-1, comps) if comps > 1 else values
 
@@ -50,13 +69,14 @@ def _read_vtk(path):
     """Arrays of a VTK XML file written by lungdose (src/io/vtk.cpp): {section: {name: array}}, with the
     ImageData attributes under "image"."""
     root = ET.parse(path).getroot()
-    if root.get("compressor"):
-        raise ValueError(f"{path}: compressed VTK files are not supported (lungdose writes them uncompressed)")
+    compressor = root.get("compressor")
+    if compressor not in (None, "vtkZLibDataCompressor"):
+        raise ValueError(f"{path}: VTK compressor {compressor!r} is not supported (lungdose writes vtkZLibDataCompressor)")
     header = {"UInt64": "<u8", "UInt32": "<u4"}[root.get("header_type", "UInt32")]
     out = {}
     piece = root.find("./*/Piece")
     for section in piece:
-        out[section.tag] = {a.get("Name"): _decode(a, path, header) for a in section.findall("DataArray")}
+        out[section.tag] = {a.get("Name"): _decode(a, path, header, compressor is not None) for a in section.findall("DataArray")}
     image = root.find("ImageData")
     if image is not None:
         ext = [int(v) for v in image.get("WholeExtent").split()]

@@ -44,7 +44,7 @@ const std::vector<std::vector<std::string>>& stage_sections() {
 }
 
 const std::vector<std::string>& free_sections() {
-  static const std::vector<std::string> s = {"analysis", "run.name"};
+  static const std::vector<std::string> s = {"analysis", "run.name", "run.max_memory_GB"};
   return s;
 }
 

@@ -44,7 +44,9 @@ def test_run_equals_the_command_line_on_one_thread(cli_run, case):
     r = lungdose.run(case, threads=1)
     assert r.summary["threads"] == 1 and summary["threads"] == 2
     assert r.outcome_hash == summary["outcome_hash"]
-    assert _strip(r.summary) == _strip(summary)
+    # The simulated SPECT image is made only when files are written (its grid is described in "spect").
+    assert "spect" not in r.summary and "spect" in summary
+    assert _strip(r.summary) == _strip({k: v for k, v in summary.items() if k != "spect"})
 
 
 def test_run_with_out_writes_the_command_line_files(cli_run, case, tmp_path):

@@ -1,6 +1,7 @@
 #pragma once
 /// The resolved case: one options struct per stage, in SI units, plus provenance (the case as the
-/// user wrote it). Built only by load_case(); every value has passed the schema's validation.
+/// user wrote it). Built by load_case(); every value has passed the schema's validation. A
+/// default-constructed CaseConfig is the default case (each key's default is its member's).
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -14,9 +15,11 @@
 
 namespace lungdose::config {
 
+/// Case file section [run]; keys in config/schema.cpp.
 struct RunOptions {
-  std::uint64_t seed = 1;     ///< master seed of every random stream
-  std::string name;           ///< case name (reports, folder names)
+  std::uint64_t seed = 20240611;  ///< master seed of every random stream, [0, 2^62]
+  std::string name = "default";   ///< case name (reports, folder names)
+  bool operator==(const RunOptions&) const = default;
 };
 
 struct CaseConfig {
@@ -30,7 +33,7 @@ struct CaseConfig {
 
   std::string source_file;        ///< case file ("" = embedded default)
   nlohmann::json as_written;      ///< every key in the units of its name, after overrides
-  nlohmann::json resolved_si;     ///< every key in SI (key names without unit suffix are unchanged)
+  nlohmann::json resolved_si;     ///< every key in SI, its name ending in the SI unit (tidal_volume_m3)
 };
 
 }  // namespace lungdose::config

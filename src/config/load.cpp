@@ -20,46 +20,13 @@ std::string format_number(double v) {
   return fmt::format("{}", v);
 }
 
-std::string value_text(const Value& v) {
-  return std::visit(
-      [](const auto& x) -> std::string {
-        using T = std::decay_t<decltype(x)>;
-        if constexpr (std::is_same_v<T, std::string>) return fmt::format("\"{}\"", x);
-        else if constexpr (std::is_same_v<T, bool>) return x ? "true" : "false";
-        else if constexpr (std::is_same_v<T, double>) return format_number(x);
-        else return fmt::format("{}", x);
-      },
-      v);
-}
-
-std::string range_text(const KeySpec& k) {
-  switch (k.type) {
-    case KeyType::Real:
-    case KeyType::Integer: {
-      const bool int_type = k.type == KeyType::Integer;
-      auto num = [&](double x) { return int_type ? fmt::format("{}", std::int64_t(x)) : fmt::format("{}", x); };
-      std::string lo = std::isinf(k.min) ? "(-inf" : (k.min_exclusive ? "(" : "[") + num(k.min);
-      std::string hi = std::isinf(k.max) ? "inf)" : num(k.max) + (k.max_exclusive ? ")" : "]");
-      return lo + ", " + hi;
-    }
-    case KeyType::Boolean: return "true or false";
-    case KeyType::String: return "text";
-    case KeyType::Choice: {
-      std::string s = "one of ";
-      for (std::size_t i = 0; i < k.choices.size(); ++i) s += (i ? ", " : "") + fmt::format("\"{}\"", k.choices[i]);
-      return s;
-    }
-  }
-  return "";
-}
-
-std::string type_name(KeyType t) {
+std::string type_name(Kind t) {
   switch (t) {
-    case KeyType::Real: return "number";
-    case KeyType::Integer: return "integer";
-    case KeyType::Boolean: return "boolean";
-    case KeyType::String: return "string";
-    case KeyType::Choice: return "choice";
+    case Kind::Real: return "number";
+    case Kind::Integer: return "integer";
+    case Kind::Boolean: return "boolean";
+    case Kind::String: return "string";
+    case Kind::Choice: return "choice";
   }
   return "";
 }
@@ -106,46 +73,44 @@ std::string node_text(const toml::node& n) {
 }
 
 /// Convert a TOML node to the key's value type; empty optional and a reason on mismatch.
-std::optional<Value> convert(const KeySpec& k, const toml::node& n, std::string& reason) {
-  switch (k.type) {
-    case KeyType::Real:
+std::optional<Value> convert(const CaseKey& k, const toml::node& n, std::string& reason) {
+  switch (k.kind) {
+    case Kind::Real:
       if (n.is_floating_point() || n.is_integer()) {
         const double x = *n.value<double>();
         if (!std::isfinite(x)) { reason = "must be a finite number"; return std::nullopt; }
         return Value{x};
       }
       break;
-    case KeyType::Integer:
+    case Kind::Integer:
       if (n.is_integer()) return Value{*n.value<std::int64_t>()};
       break;
-    case KeyType::Boolean:
+    case Kind::Boolean:
       if (n.is_boolean()) return Value{*n.value<bool>()};
       break;
-    case KeyType::String:
-    case KeyType::Choice:
+    case Kind::String:
+    case Kind::Choice:
       if (n.is_string()) return Value{*n.value<std::string>()};
       break;
   }
-  reason = fmt::format("expected a {}", type_name(k.type));
+  reason = fmt::format("expected a {}", type_name(k.kind));
   return std::nullopt;
 }
 
-bool in_range(const KeySpec& k, const Value& v, std::string& reason) {
-  if (k.type == KeyType::Real || k.type == KeyType::Integer) {
-    const double x = k.type == KeyType::Real ? std::get<double>(v) : double(std::get<std::int64_t>(v));
-    const bool lo_ok = k.min_exclusive ? x > k.min : x >= k.min;
-    const bool hi_ok = k.max_exclusive ? x < k.max : x <= k.max;
-    if (!lo_ok || !hi_ok) { reason = "outside the valid range"; return false; }
+bool in_range(const CaseKey& k, const Value& v, std::string& reason) {
+  if (k.kind == Kind::Real && !k.range.contains(std::get<double>(v))) {
+    reason = "outside the valid range";
+    return false;
   }
-  if (k.type == KeyType::Choice) {
+  if (k.kind == Kind::Integer) {
+    const auto i = std::get<std::int64_t>(v);
+    if (i < k.int_lo || i > k.int_hi) { reason = "outside the valid range"; return false; }
+  }
+  if (k.kind == Kind::Choice) {
     const auto& s = std::get<std::string>(v);
     if (std::find(k.choices.begin(), k.choices.end(), s) == k.choices.end()) { reason = "not a valid choice"; return false; }
   }
   return true;
-}
-
-std::string bounds_text(const KeySpec& k) {
-  return k.unit.empty() || k.type != KeyType::Real ? range_text(k) : range_text(k) + ", " + k.unit;
 }
 
 nlohmann::json value_json(const Value& v) {
@@ -163,19 +128,6 @@ void set_json(nlohmann::json& root, const std::string& dotted, nlohmann::json va
   }
 }
 
-/// Strip a trailing unit suffix from a key for the SI view ("tidal_volume_mL" -> "tidal_volume").
-std::string si_key(const KeySpec& k) {
-  if (k.unit.empty() || k.type != KeyType::Real) return k.key;
-  const auto us = k.key.rfind('_');
-  return us == std::string::npos ? k.key : k.key.substr(0, us);
-}
-
-CaseConfig apply_defaults(std::map<std::string, Value>& values) {
-  CaseConfig c;
-  for (const auto& k : case_schema().keys) values[k.key] = k.default_value;
-  return c;
-}
-
 }  // namespace
 
 std::string suggest_key(const std::string& unknown) {
@@ -183,11 +135,11 @@ std::string suggest_key(const std::string& unknown) {
   std::size_t best_d = std::string::npos;
   for (const auto& k : case_schema().keys) {
     // Compare both the full key and the last component, so a misspelt leaf in the wrong section is found.
-    std::size_t d = edit_distance(unknown, k.key);
-    const auto leaf = k.key.substr(k.key.rfind('.') + 1);
+    std::size_t d = edit_distance(unknown, k.name);
+    const auto leaf = k.name.substr(k.name.rfind('.') + 1);
     const auto uleaf = unknown.substr(unknown.rfind('.') + 1);
     d = std::min(d, edit_distance(uleaf, leaf) + 2);
-    if (d < best_d) { best_d = d; best = k.key; }
+    if (d < best_d) { best_d = d; best = k.name; }
   }
   const std::size_t limit = std::max<std::size_t>(3, unknown.size() / 3);
   return best_d <= limit ? best : "";
@@ -195,11 +147,12 @@ std::string suggest_key(const std::string& unknown) {
 
 CaseConfig load_case_text(const std::string& toml_text, const std::string& file_name,
                           const std::vector<std::string>& overrides) {
-  const Schema& schema = case_schema();
+  const CaseTable& schema = case_schema();
   std::vector<std::string> problems;
   std::map<std::string, Value> values;
   std::map<std::string, std::string> where;  // key -> location of the value
-  CaseConfig cfg = apply_defaults(values);
+  CaseConfig cfg = default_options();
+  for (const auto& k : schema.keys) values[k.name] = k.default_value(cfg);
 
   toml::table root;
   try {
@@ -232,7 +185,7 @@ CaseConfig load_case_text(const std::string& toml_text, const std::string& file_
   }
 
   for (const auto& e : entries) {
-    const KeySpec* k = schema.find(e.key);
+    const CaseKey* k = schema.find(e.key);
     if (!k) {
       const auto s = suggest_key(e.key);
       problems.push_back(fmt::format("{}: {} = {}: unknown key{}", e.location, e.key, node_text(*e.node),
@@ -242,30 +195,33 @@ CaseConfig load_case_text(const std::string& toml_text, const std::string& file_
     std::string reason;
     auto v = convert(*k, *e.node, reason);
     if (!v) {
-      problems.push_back(fmt::format("{}: {} = {}: {} ({})", e.location, e.key, node_text(*e.node), reason, bounds_text(*k)));
+      problems.push_back(fmt::format("{}: {} = {}: {} ({})", e.location, e.key, node_text(*e.node), reason, k->bounds_text()));
       continue;
     }
     if (!in_range(*k, *v, reason)) {
-      problems.push_back(fmt::format("{}: {} = {}: {} ({})", e.location, e.key, node_text(*e.node), reason, bounds_text(*k)));
+      problems.push_back(fmt::format("{}: {} = {}: {} ({})", e.location, e.key, node_text(*e.node), reason, k->bounds_text()));
       continue;
     }
     values[e.key] = *v;
     where[e.key] = e.location;
   }
 
+  for (const auto& k : schema.keys) k.set(cfg, values[k.name]);
+  link_stages(cfg);
   nlohmann::json as_written = nlohmann::json::object(), si = nlohmann::json::object();
   for (const auto& k : schema.keys) {
-    const Value& v = values[k.key];
-    k.apply(cfg, v);
-    set_json(as_written, k.key, value_json(v));
-    if (k.type == KeyType::Real) set_json(si, si_key(k), std::get<double>(v) * k.si_factor);
-    else set_json(si, k.key, value_json(v));
+    set_json(as_written, k.name, value_json(values[k.name]));
+    // SI: the members as stored (a write-only key's member is reported by the key that owns it).
+    if (k.get) set_json(si, k.si_name(), value_json(k.kind == Kind::Choice ? k.value_in_unit(cfg) : k.get(cfg)));
+    else if (k.unit.suffix.empty())
+      set_json(si, k.si_name(),
+               k.kind == Kind::Real ? nlohmann::json(std::get<double>(values[k.name]) * k.unit.si_factor) : value_json(values[k.name]));
   }
 
   if (problems.empty()) {
     for (const auto& c : schema.checks) {
       std::vector<std::string> msgs;
-      c.check(cfg, msgs);
+      c.run(cfg, msgs);
       for (const auto& m : msgs) {
         const auto it = where.find(c.key);
         problems.push_back(fmt::format("{}: {}", it == where.end() ? file_name : it->second, m));
@@ -305,7 +261,8 @@ CaseConfig load_case(const std::string& path, const std::vector<std::string>& ov
 CaseConfig default_case() { return load_case_text("", "<default case>"); }
 
 std::string default_case_toml() {
-  const Schema& schema = case_schema();
+  const CaseTable& schema = case_schema();
+  const CaseConfig& defaults = default_options();
   std::string out =
       "# lungdose case file: every key with its default value.\n"
       "# Values are in the unit their key names; ranges are inclusive unless shown with ( ).\n"
@@ -314,22 +271,24 @@ std::string default_case_toml() {
   // since TOML forbids reopening a table.
   std::vector<std::string> tables;
   for (const auto& k : schema.keys) {
-    const auto table = k.key.substr(0, k.key.rfind('.'));
+    const auto table = k.name.substr(0, k.name.rfind('.'));
     if (std::find(tables.begin(), tables.end(), table) == tables.end()) tables.push_back(table);
   }
   for (const auto& table : tables) {
     out += fmt::format("\n[{}]\n", table);
     for (const auto& k : schema.keys) {
-      const auto dot = k.key.rfind('.');
-      if (k.key.substr(0, dot) != table) continue;
-      out += fmt::format("# {} ({})\n{} = {}\n", k.doc, bounds_text(k), k.key.substr(dot + 1), value_text(k.default_value));
+      const auto dot = k.name.rfind('.');
+      if (k.name.substr(0, dot) != table) continue;
+      out += fmt::format("# {} ({})\n{} = {}\n", k.doc, k.bounds_text(), k.name.substr(dot + 1),
+                         spec::value_text(k.default_value(defaults)));
     }
   }
   return out;
 }
 
 std::string schema_markdown() {
-  const Schema& schema = case_schema();
+  const CaseTable& schema = case_schema();
+  const CaseConfig& defaults = default_options();
   std::string out =
       "# Case file reference\n\n"
       "Generated by `lungdose config --markdown` from the schema in `src/config/schema_*.cpp`; do not edit by "
@@ -338,14 +297,15 @@ std::string schema_markdown() {
       "their key names (`tidal_volume_mL` in millilitres) and are converted to SI on reading. Any key can be "
       "overridden on the command line with `--set KEY=VALUE`. `lungdose config --default` prints a complete "
       "case with every default.\n";
-  for (const auto& sec : schema.sections()) {
+  for (const auto& sec : sections(schema)) {
     out += fmt::format("\n## [{}]\n\n| key | type | unit | valid range | default | description |\n|---|---|---|---|---|---|\n", sec);
     for (const auto& k : schema.keys) {
-      if (k.key.substr(0, k.key.find('.')) != sec) continue;
-      std::string range = range_text(k);
+      if (k.name.substr(0, k.name.find('.')) != sec) continue;
+      std::string range = k.range_text();
       std::replace(range.begin(), range.end(), '|', '/');
-      out += fmt::format("| `{}` | {} | {} | {} | `{}` | {} |\n", k.key, type_name(k.type), k.unit.empty() ? "-" : k.unit,
-                         range, value_text(k.default_value), k.doc);
+      out += fmt::format("| `{}` | {} | {} | {} | `{}` | {} |\n", k.name, type_name(k.kind),
+                         k.unit.symbol.empty() ? "-" : std::string(k.unit.symbol), range,
+                         spec::value_text(k.default_value(defaults)), k.doc);
     }
   }
   return out;

@@ -1,60 +1,45 @@
 #pragma once
-/// The case file schema as data: every key with its type, unit, valid range, default and one line of
-/// documentation, and how it is stored (converted to SI) in CaseConfig. docs/config.md is generated
-/// from this table (`lungdose config --markdown`), and so is the default case (`config --default`).
+/// The case-file schema: every stage's key table (declared next to its options struct, see
+/// core/option_spec.hpp) for its member of CaseConfig, in the order docs/config.md lists them.
+/// docs/config.md (`lungdose config --markdown`) and the default case (`config --default`) are
+/// generated from it.
 #include <cstdint>
 #include <functional>
-#include <limits>
 #include <string>
-#include <variant>
+#include <string_view>
 #include <vector>
 
 #include "config/case_config.hpp"
+#include "core/option_spec.hpp"
 
 namespace lungdose::config {
 
-enum class KeyType { Real, Integer, Boolean, String, Choice };
-
-/// A value as written in the case file (in the key's unit).
-using Value = std::variant<double, std::int64_t, bool, std::string>;
-
-struct KeySpec {
-  std::string key;                ///< dotted key, e.g. "aerosol.mmad_um"
-  KeyType type = KeyType::Real;
-  std::string unit;               ///< unit of the value as written ("" = dimensionless / none)
-  double si_factor = 1;           ///< value_in_unit * si_factor = SI value
-  double min = -std::numeric_limits<double>::infinity();
-  double max = std::numeric_limits<double>::infinity();
-  bool min_exclusive = false, max_exclusive = false;
-  std::vector<std::string> choices;  ///< for Choice
-  Value default_value;            ///< in the key's unit
-  std::string doc;                ///< one line
-  std::function<void(CaseConfig&, const Value&)> apply;  ///< store into the struct (converting to SI)
-};
-
-/// A check across keys, run after all single keys passed. Appends "key = value: reason" messages.
-struct CrossCheck {
-  std::string key;  ///< key the message is attached to (for the line number)
-  std::function<void(const CaseConfig&, std::vector<std::string>& problems)> check;
-};
-
-struct Schema {
-  std::vector<KeySpec> keys;
-  std::vector<CrossCheck> checks;
-  const KeySpec* find(const std::string& key) const;
-  /// Section order for printing (first part of the dotted key), in order of first appearance.
-  std::vector<std::string> sections() const;
-};
+using spec::Kind;
+using spec::Value;
+using CaseKey = spec::Key<CaseConfig>;
+using CaseTable = spec::Table<CaseConfig>;
 
 /// The full case schema (built once).
-const Schema& case_schema();
+const CaseTable& case_schema();
+/// The default case: every stage's default-constructed options (the defaults of every key).
+const CaseConfig& default_options();
+/// Copy what one key sets into more than one stage (the carrier gas, particles.air_*, is also the
+/// aerosol stage's).
+void link_stages(CaseConfig& c);
 
-// Builders used by the per-section schema files.
+/// Sections of the schema (first part of the dotted key), in order of first appearance.
+std::vector<std::string> sections(const CaseTable& t);
+
+/// The keys of the [run] section (RunOptions).
+const spec::Table<RunOptions>& run_option_keys();
+
+// --- Sections still declared here (a key with an explicit default; write-only) --------------------
+using KeySpec = CaseKey;
 using RealField = std::function<double&(CaseConfig&)>;
-KeySpec real_key(std::string key, std::string unit, double si_factor, double min, double max, double def,
+KeySpec real_key(std::string key, std::string_view unit, double si_factor, double min, double max, double def,
                  std::string doc, RealField field);
 /// Same with an exclusive lower bound (value must be > min).
-KeySpec positive_key(std::string key, std::string unit, double si_factor, double max, double def, std::string doc,
+KeySpec positive_key(std::string key, std::string_view unit, double si_factor, double max, double def, std::string doc,
                      RealField field);
 KeySpec int_key(std::string key, std::int64_t min, std::int64_t max, std::int64_t def, std::string doc,
                 std::function<void(CaseConfig&, std::int64_t)> set);
@@ -62,9 +47,7 @@ KeySpec bool_key(std::string key, bool def, std::string doc, std::function<bool&
 KeySpec string_key(std::string key, std::string def, std::string doc, std::function<std::string&(CaseConfig&)> field);
 KeySpec choice_key(std::string key, std::vector<std::string> choices, std::string def, std::string doc,
                    std::function<void(CaseConfig&, int index)> set);
-
-// Per-section schema files (src/config/schema_<section>.cpp) append their keys and checks.
-void add_run_keys(Schema& s);
+using Schema = CaseTable;
 void add_subject_keys(Schema& s);
 void add_tree_keys(Schema& s);
 void add_flow_keys(Schema& s);

@@ -10,11 +10,11 @@ using namespace lungdose::units;
 
 namespace {
 /// A real key stored in two places (the air is shared by the aerosol and the particle stages).
-KeySpec air_key(std::string key, std::string unit, double si, double min, double max, double def, std::string doc,
+KeySpec air_key(std::string key, std::string_view unit, double si, double min, double max, double def, std::string doc,
                 double aerosol::AirProperties::*field) {
-  auto k = real_key(std::move(key), std::move(unit), si, min, max, def, std::move(doc),
+  auto k = real_key(std::move(key), unit, si, min, max, def, std::move(doc),
                     [field](CaseConfig& c) -> double& { return c.particles.air.*field; });
-  k.apply = [field, si](CaseConfig& c, const Value& v) {
+  k.set = [field, si](CaseConfig& c, const Value& v) {
     c.particles.air.*field = std::get<double>(v) * si;
     c.aerosol.air.*field = std::get<double>(v) * si;
   };

@@ -16,9 +16,11 @@ inline constexpr double kLitre = 1e-3;
 inline constexpr double kMillilitre = 1e-6;
 inline constexpr double kCubicMillimetre = 1e-9;
 inline constexpr double kCubicCentimetre = 1e-6;
+inline constexpr double kCubicMicrometre = 1e-18;
 // Time
 inline constexpr double kSecond = 1.0;
 inline constexpr double kMillisecond = 1e-3;
+inline constexpr double kMicrosecond = 1e-6;
 inline constexpr double kMinute = 60.0;
 // Flow
 inline constexpr double kLitrePerMinute = kLitre / kMinute;

@@ -1,100 +1,190 @@
-// Validation of the airflow options: every problem at once, each naming its case key, value and range.
+// The case keys of the airflow stage ([breathing], [flow], subject.frc_mL), declared once: unit,
+// valid range, documentation and member. Defaults are the FlowOptions initialisers (options.hpp);
+// their sources are data/reference/mechanics.csv and reference_cases.csv.
 #include "flow/options.hpp"
 
 #include <fmt/format.h>
 
-#include <cmath>
 #include <string>
 #include <vector>
 
 #include "core/error.hpp"
-#include "core/units.hpp"
+#include "core/option_spec.hpp"
+#include "flow/breathing.hpp"
+#include "geometry/lobe.hpp"
 
 namespace lungdose::flow {
 
 using namespace units;
+using namespace spec;
 
-const char* to_string(ResistanceModel m) {
-  switch (m) {
-    case ResistanceModel::Poiseuille: return "poiseuille";
-    case ResistanceModel::Pedley: return "pedley";
-    case ResistanceModel::VanErtbruggen: return "van_ertbruggen";
-  }
-  return "?";
-}
-const char* to_string(BreathingPatternKind p) {
-  switch (p) {
-    case BreathingPatternKind::ConstantFlow: return "constant_flow";
-    case BreathingPatternKind::Sinusoidal: return "sinusoidal";
-    case BreathingPatternKind::Table: return "table";
-  }
-  return "?";
-}
-const char* to_string(Drive d) { return d == Drive::Flow ? "flow" : "pressure"; }
-const char* to_string(LinearSolver s) { return s == LinearSolver::Tree ? "tree" : "sparse_lu"; }
+const char* to_string(ResistanceModel m) { return kResistanceModelNames[int(m)]; }
+const char* to_string(BreathingPatternKind p) { return kBreathingPatternNames[int(p)]; }
+const char* to_string(Drive d) { return kDriveNames[int(d)]; }
+const char* to_string(LinearSolver s) { return kLinearSolverNames[int(s)]; }
 
-void FlowOptions::validate() const {
-  std::vector<std::string> p;
-  // value: SI; factor: SI per unit of the key.
-  auto need = [&](bool ok, const char* key, double value, double factor, const char* rule, const char* unit) {
-    if (!ok || !std::isfinite(value)) p.push_back(fmt::format("{} = {:g}: must be {} ({})", key, value / factor, rule, unit));
-  };
-  const auto& b = breathing;
-  need(b.tidal_volume > 0, "breathing.tidal_volume_mL", b.tidal_volume, kMillilitre, "> 0", "mL");
-  need(b.inhalation_flow > 0, "breathing.inhalation_flow_L_per_min", b.inhalation_flow, kLitrePerMinute, "> 0", "L/min");
-  need(b.exhalation_flow > 0, "breathing.exhalation_flow_mL_per_s", b.exhalation_flow, kMillilitrePerSecond, "> 0", "mL/s");
-  need(b.ramp >= 0, "breathing.ramp_s", b.ramp, 1, ">= 0", "s");
-  need(b.breath_hold >= 0, "breathing.breath_hold_s", b.breath_hold, 1, ">= 0", "s");
-  need(b.breaths_per_min > 0, "breathing.breaths_per_min", b.breaths_per_min, 1, "> 0", "1/min");
-  need(b.number_of_breaths >= 1, "breathing.number_of_breaths", b.number_of_breaths, 1, ">= 1", "count");
-  need(b.muscle_pressure >= 0, "breathing.muscle_pressure_cmH2O", b.muscle_pressure, kCmH2O, ">= 0 (0 = automatic)", "cmH2O");
-  if (b.pattern == BreathingPatternKind::Table && b.table_time.empty() && b.table_file.empty())
-    p.push_back("breathing.table_file = \"\": required when breathing.pattern = \"table\" (a CSV file time_s,flow_mL_per_s)");
-  need(gas.density > 0, "flow.air_density_kg_per_m3", gas.density, 1, "> 0", "kg/m^3");
-  need(gas.viscosity > 0, "flow.air_viscosity_Pa_s", gas.viscosity, 1, "> 0", "Pa s");
-  const auto& m = mechanics;
-  if (m.resistance_model != ResistanceModel::Poiseuille) need(m.pedley_gamma > 0, "flow.pedley_gamma", m.pedley_gamma, 1, "> 0", "-");
-  need(m.lung_specific_elastance > 0, "flow.lung_specific_elastance_cmH2O", m.lung_specific_elastance, kCmH2O, "> 0", "cmH2O");
-  need(m.chest_wall_specific_elastance >= 0, "flow.chest_wall_specific_elastance_cmH2O", m.chest_wall_specific_elastance, kCmH2O,
-       ">= 0", "cmH2O");
-  need(m.tissue_damping >= 0, "flow.tissue_damping_cmH2O_s_per_L", m.tissue_damping, kCmH2OSecondPerLitre, ">= 0", "cmH2O s/L");
-  need(m.pleural_pressure_frc < 0, "flow.pleural_pressure_frc_cmH2O", m.pleural_pressure_frc, kCmH2O, "< 0", "cmH2O");
-  need(m.pleural_pressure_gradient >= 0, "flow.pleural_pressure_gradient_cmH2O_per_cm", m.pleural_pressure_gradient,
-       kCmH2OPerCentimetre, ">= 0", "cmH2O/cm");
-  need(m.frc > 0, "subject.frc_mL", m.frc, kMillilitre, "> 0", "mL");
-  need(m.frc_standing_over_supine >= 1, "flow.frc_standing_over_supine", m.frc_standing_over_supine, 1, ">= 1", "-");
-  need(m.total_lung_capacity > m.frc, "flow.total_lung_capacity_mL", m.total_lung_capacity, kMillilitre,
-       fmt::format("> subject.frc_mL = {:g}", m.frc / kMillilitre).c_str(), "mL");
-  if (m.total_lung_capacity > m.frc && b.pattern != BreathingPatternKind::Table && m.frc + b.tidal_volume > m.total_lung_capacity)
-    p.push_back(fmt::format("breathing.tidal_volume_mL = {:g}: FRC ({:g} mL) plus the tidal volume exceeds the total lung capacity "
-                            "flow.total_lung_capacity_mL = {:g} mL",
-                            b.tidal_volume / kMillilitre, m.frc / kMillilitre, m.total_lung_capacity / kMillilitre));
-  need(m.region_elastance_factor > 0, "flow.region_elastance_factor", m.region_elastance_factor, 1, "> 0", "-");
-  need(m.region_damping_factor > 0, "flow.region_damping_factor", m.region_damping_factor, 1, "> 0", "-");
-  static constexpr const char* kLobe[5] = {"RUL", "RML", "RLL", "LUL", "LLL"};
-  for (int l = 0; l < 5; ++l)
-    need(m.lobe_elastance_factor[l] > 0, fmt::format("flow.elastance_factor_{}", kLobe[l]).c_str(), m.lobe_elastance_factor[l], 1,
-         "> 0", "-");
-  for (std::size_t c = 0; c < m.cluster_elastance_factor.size(); ++c)
-    if (!(m.cluster_elastance_factor[c] > 0)) {
-      p.push_back(fmt::format("flow.cluster_field_file: E_factor of cluster {} = {:g}: must be > 0", c, m.cluster_elastance_factor[c]));
-      break;
-    }
-  for (std::size_t c = 0; c < m.cluster_damping_factor.size(); ++c)
-    if (!(m.cluster_damping_factor[c] > 0)) {
-      p.push_back(fmt::format("flow.cluster_field_file: eta_factor of cluster {} = {:g}: must be > 0", c, m.cluster_damping_factor[c]));
-      break;
-    }
-  const auto& s = solver;
-  need(s.time_step > 0, "flow.time_step_ms", s.time_step, kMillisecond, "> 0", "ms");
-  need(s.output_every >= 1, "flow.output_every", s.output_every, 1, ">= 1", "steps");
-  need(s.newton_tolerance > 0, "flow.newton_tolerance_Pa", s.newton_tolerance, 1, "> 0", "Pa");
-  need(s.newton_max_iterations >= 1, "flow.newton_max_iterations", s.newton_max_iterations, 1, ">= 1", "count");
-  if (!p.empty()) {
-    std::string msg = p.size() == 1 ? "invalid flow options:" : fmt::format("invalid flow options ({} problems):", p.size());
-    for (const auto& x : p) msg += "\n  " + x;
-    throw InputError(msg);
-  }
+namespace {
+
+template <std::size_t N>
+std::vector<std::string> names(const char* const (&n)[N]) {
+  return {std::begin(n), std::end(n)};
 }
+
+Table<FlowOptions> make_table() {
+  Table<FlowOptions> t;
+  const auto B = [](auto m) { return path(&FlowOptions::breathing, m); };
+  const auto G = [](auto m) { return path(&FlowOptions::gas, m); };
+  const auto M = [](auto m) { return path(&FlowOptions::mechanics, m); };
+  const auto S = [](auto m) { return path(&FlowOptions::solver, m); };
+  using BO = BreathingOptions;
+  using MO = MechanicsOptions;
+  using SO = SolverOptions;
+
+  // --- [breathing] -------------------------------------------------------------------------------
+  t.choice("breathing.pattern", names(kBreathingPatternNames), B(&BO::pattern),
+           "Breathing manoeuvre: ramped constant flow (reference cases), sinusoidal tidal breathing, or a table of trachea flow");
+  t.choice("breathing.drive", names(kDriveNames), B(&BO::drive),
+           "flow: the trachea flow is prescribed (ventilator or AKITA-type device); pressure: mouth open, muscle pressure follows the pattern's volume curve");
+  t.real("breathing.tidal_volume_mL", unit::mL, left_open(0, 6000), B(&BO::tidal_volume),
+         "Inhaled volume of one breath (reference case 4A: 600 mL; deep cases 1000 mL)");
+  t.real("breathing.inhalation_flow_L_per_min", unit::L_per_min, left_open(0, 600), B(&BO::inhalation_flow),
+         "Plateau flow of the constant-flow inhalation (reference cases: 18 L/min, Conway et al. 2012)");
+  t.real("breathing.exhalation_flow_mL_per_s", unit::mL_per_s, left_open(0, 10000), B(&BO::exhalation_flow),
+         "Plateau flow of the constant-flow exhalation (reference cases: 500 mL/s shallow, 700 mL/s deep)");
+  {
+    // The same member in L/min (the name scripts use); 0 = not given. Set after the mL/s key.
+    Key<FlowOptions> k;
+    k.name = "breathing.exhalation_flow_L_per_min";
+    k.unit = unit::L_per_min;
+    k.range = closed(0, 600);
+    k.doc = "Plateau flow of the constant-flow exhalation in L/min; when > 0 it takes precedence over exhalation_flow_mL_per_s";
+    k.set = [](FlowOptions& o, const Value& v) {
+      if (std::get<double>(v) > 0) o.breathing.exhalation_flow = std::get<double>(v) * kLitrePerMinute;
+    };
+    t.write_only(std::move(k), 0.0);
+  }
+  t.real("breathing.ramp_s", unit::s, closed(0, 5), B(&BO::ramp),
+         "Duration of each smooth (raised-cosine) ramp at the start and end of the constant-flow phases (Grill et al.: 0.4 s); "
+         "a phase lasts volume / flow + ramp");
+  t.real("breathing.breath_hold_s", unit::s, closed(0, 60), B(&BO::breath_hold),
+         "Breath hold at end-inspiration (the reference cases merge hold and exhalation: 0)");
+  t.real("breathing.breaths_per_min", unit::per_min, left_open(0, 60), B(&BO::breaths_per_min),
+         "Breathing rate: period of sinusoidal breaths and of repeated breaths (adult at rest: 12/min, ICRP 66)");
+  t.integer("breathing.number_of_breaths", 1, 100, B(&BO::number_of_breaths), "Breaths simulated in a row");
+  t.real("breathing.muscle_pressure_cmH2O", unit::cmH2O, closed(0, 100), B(&BO::muscle_pressure),
+         "Muscle pressure amplitude for drive = \"pressure\" (0: automatic, the amplitude that inhales breathing.tidal_volume_mL)");
+  t.text("breathing.table_file", B(&BO::table_file),
+         "CSV time_s,flow_mL_per_s (time from 0, strictly increasing; inhalation > 0) for pattern = \"table\"; relative to the case file");
+
+  // --- subject.frc_mL (used by the flow calibration) -----------------------------------------------
+  t.real("subject.frc_mL", unit::mL, closed(500, 8000), M(&MO::frc),
+         "Standing functional residual capacity (ICRP 66 reference male: 3.3 L); supine FRC = this / flow.frc_standing_over_supine");
+
+  // --- [flow] --------------------------------------------------------------------------------------
+  t.choice("flow.resistance_model", names(kResistanceModelNames), M(&MO::resistance_model),
+           "Airway resistance: Poiseuille, Pedley et al. 1970 (gamma = flow.pedley_gamma), or van Ertbruggen et al. 2005 gamma by generation");
+  t.real("flow.pedley_gamma", unit::none, left_open(0, 5), M(&MO::pedley_gamma),
+         "Pedley gamma (1.85 / (4 sqrt 2) = 0.327; also van Ertbruggen's value beyond generation 7)");
+  t.boolean("flow.inertance", M(&MO::inertance), "Add the gas inertance rho L / (pi r^2) to every airway");
+  t.real("flow.air_density_kg_per_m3", unit::kg_per_m3, left_open(0, 10), G(&GasOptions::density),
+         "Air density (reference model: 1.18 kg/m^3)");
+  t.real("flow.air_viscosity_Pa_s", unit::Pa_s, left_open(0, 1e-3), G(&GasOptions::viscosity),
+         "Air dynamic viscosity (reference model: 1.79e-5 Pa s)");
+  t.real("flow.lung_specific_elastance_cmH2O", unit::cmH2O, left_open(0, 200), M(&MO::lung_specific_elastance),
+         "Specific lung elastance E_s of every alveolar cluster, p = E_s (V/V0 - 1) (Chiumello et al. 2008)");
+  t.real("flow.chest_wall_specific_elastance_cmH2O", unit::cmH2O, closed(0, 200), M(&MO::chest_wall_specific_elastance),
+         "Specific chest wall elastance, relative to the lung's stress-free volume (lung/total elastance 0.71, Chiumello et al. 2008)");
+  // Roth et al. 2017 give 32.9 cmH2O s/L lumped; spread over the clusters that implies a tissue time
+  // constant eta/E of ~8 s, far above passive healthy values of 0.3-0.8 s, and it masks regional
+  // stiffness. Default: 2 cmH2O s/L (tissue time constant ~0.5 s; tissue resistance of healthy adults
+  // is of the order of 1-2 cmH2O s/L at breathing frequencies [check]). Set 32.9 to reproduce the
+  // reference model's lumped value. Upper bound 500: 15 times the reference model's value.
+  t.real("flow.tissue_damping_cmH2O_s_per_L", unit::cmH2O_s_per_L, closed(0, 500), M(&MO::tissue_damping),
+         "Lumped Kelvin-Voigt tissue damping of the lung, shared by the clusters so that their parallel combination equals it (default gives a tissue time constant ~0.5 s; the reference model used 32.9)");
+  t.real("flow.pleural_pressure_frc_cmH2O", unit::cmH2O, right_open(-30, 0), M(&MO::pleural_pressure_frc),
+         "Mean pleural pressure at FRC (Zielinska-Krawczyk et al. 2018)");
+  t.real("flow.pleural_pressure_gradient_cmH2O_per_cm", unit::cmH2O_per_cm, closed(0, 2), M(&MO::pleural_pressure_gradient),
+         "Hydrostatic pleural pressure gradient along gravity (0.2-0.3 cmH2O/cm, West); 0 removes gravity from the mechanics");
+  t.real("flow.frc_standing_over_supine", unit::none, closed(1, 2), M(&MO::frc_standing_over_supine),
+         "Standing / supine FRC ratio (Ibanez & Raurich 1982)");
+  t.real("flow.total_lung_capacity_mL", unit::mL, closed(1000, 12000), M(&MO::total_lung_capacity),
+         "Total lung capacity: FRC plus the tidal volume must not exceed it (adult male about 6 L)");
+  t.real("flow.region_elastance_factor", unit::none, left_open(0, 100), M(&MO::region_elastance_factor),
+         "Elastance multiplier of clusters in the region mask (e.g. 2-4 for fibrosis; 1: none)");
+  t.real("flow.region_damping_factor", unit::none, left_open(0, 100), M(&MO::region_damping_factor),
+         "Tissue damping multiplier of clusters in the region mask");
+  for (int l = 0; l < geometry::kLobeCount; ++l) {
+    const std::string lobe(geometry::kLobeNames[l]);
+    t.real("flow.elastance_factor_" + lobe, unit::none, left_open(0, 100),
+           [l](auto& o) -> auto& { return o.mechanics.lobe_elastance_factor[l]; },
+           "Elastance multiplier of every cluster of the " + lobe);
+  }
+  t.text("flow.cluster_field_file", M(&MO::cluster_field_file),
+         "Optional CSV cluster_id,E_factor[,eta_factor] of per-cluster multipliers; relative to the case file");
+  t.real("flow.time_step_ms", unit::ms, left_open(0, 1000), S(&SO::time_step),
+         "Largest backward-Euler time step (phase boundaries are always step ends)");
+  t.integer("flow.output_every", 1, 1000, S(&SO::output_every),
+            "Store the airway flows and cluster volumes every k-th step (and at every phase boundary)");
+  t.real("flow.newton_tolerance_Pa", unit::Pa, left_open(0, 1e3), S(&SO::newton_tolerance),
+         "Newton stops when every airway's pressure residual is below this");
+  t.integer("flow.newton_max_iterations", 1, 1000, S(&SO::newton_max_iterations),
+            "Newton iterations per time step before the step fails");
+  t.choice("flow.linear_solver", names(kLinearSolverNames), S(&SO::linear_solver),
+           "Linear solve of each Newton iteration: O(N) tree condensation, or the Eigen SparseLU reference (slow; for checks)");
+
+  // --- checks across keys ---------------------------------------------------------------------------
+  t.check("breathing.table_file", [](const FlowOptions& o, std::vector<std::string>& p) {
+    const auto& b = o.breathing;
+    if (b.pattern == BreathingPatternKind::Table && b.table_time.empty() && b.table_file.empty())
+      p.push_back("breathing.table_file = \"\": required when breathing.pattern = \"table\" (a CSV file time_s,flow_mL_per_s)");
+  });
+  // Consistency of the pattern (ramps that fit their phases, breaths that fit their period): the
+  // checks of BreathingPattern itself. A table pattern is checked when its file is read.
+  t.check("breathing.ramp_s", [](const FlowOptions& o, std::vector<std::string>& p) {
+    if (o.breathing.pattern == BreathingPatternKind::Table) return;
+    try {
+      BreathingPattern pattern(o.breathing);
+    } catch (const InputError& e) {
+      p.push_back(e.what());
+    }
+  });
+  t.check("flow.total_lung_capacity_mL", [](const FlowOptions& o, std::vector<std::string>& p) {
+    const auto& m = o.mechanics;
+    if (m.total_lung_capacity <= m.frc)
+      p.push_back(fmt::format("flow.total_lung_capacity_mL = {:g}: must exceed subject.frc_mL = {:g} (mL)",
+                              m.total_lung_capacity / kMillilitre, m.frc / kMillilitre));
+  });
+  t.check("breathing.tidal_volume_mL", [](const FlowOptions& o, std::vector<std::string>& p) {
+    const auto& m = o.mechanics;
+    if (o.breathing.pattern != BreathingPatternKind::Table && m.total_lung_capacity > m.frc &&
+        m.frc + o.breathing.tidal_volume > m.total_lung_capacity)
+      p.push_back(fmt::format("breathing.tidal_volume_mL = {:g}: subject.frc_mL = {:g} plus the tidal volume exceeds the total "
+                              "lung capacity flow.total_lung_capacity_mL = {:g} (mL)",
+                              o.breathing.tidal_volume / kMillilitre, m.frc / kMillilitre, m.total_lung_capacity / kMillilitre));
+  });
+  t.check("flow.cluster_field_file", [](const FlowOptions& o, std::vector<std::string>& p) {
+    const auto& m = o.mechanics;
+    for (std::size_t c = 0; c < m.cluster_elastance_factor.size(); ++c)
+      if (!(m.cluster_elastance_factor[c] > 0)) {
+        p.push_back(fmt::format("flow.cluster_field_file: E_factor of cluster {} = {:g}: must be > 0", c, m.cluster_elastance_factor[c]));
+        break;
+      }
+    for (std::size_t c = 0; c < m.cluster_damping_factor.size(); ++c)
+      if (!(m.cluster_damping_factor[c] > 0)) {
+        p.push_back(fmt::format("flow.cluster_field_file: eta_factor of cluster {} = {:g}: must be > 0", c, m.cluster_damping_factor[c]));
+        break;
+      }
+  });
+  return t;
+}
+
+}  // namespace
+
+const Table<FlowOptions>& option_keys() {
+  static const Table<FlowOptions> table = make_table();
+  return table;
+}
+
+void FlowOptions::validate() const { option_keys().validate(*this, "flow"); }
 
 }  // namespace lungdose::flow

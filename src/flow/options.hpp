@@ -1,14 +1,21 @@
 #pragma once
 /// Options of the airflow stage (case file sections [breathing] and [flow], plus subject.frc_mL).
-/// SI units throughout (m, s, Pa, m^3, m^3/s). The defaults below equal the schema defaults in
-/// src/config/schema_flow.cpp, which also cites their sources; the schema is the single source of
-/// truth for the case file, these struct defaults make the stage usable from C++ and tests.
-/// Defaults describe reference case 4A (Grill et al.; Conway et al. 2012): shallow breath, 600 mL at a
-/// constant 18 L/min with 0.4 s smooth ramps, exhalation at 500 mL/s.
+/// SI units throughout (m, s, Pa, m^3, m^3/s). Each field's initialiser is the default of its case
+/// key; the keys (unit, range, doc, sources of the defaults) are declared once, in options.cpp
+/// (option_keys()), and validate() checks them. Defaults describe reference case 4A (Grill et al.;
+/// Conway et al. 2012): shallow breath, 600 mL at a constant 18 L/min with 0.4 s smooth ramps,
+/// exhalation at 500 mL/s.
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "core/units.hpp"
+
+namespace lungdose::spec {
+template <class O>
+class Table;
+}  // namespace lungdose::spec
 
 namespace lungdose::flow {
 
@@ -41,9 +48,9 @@ enum class LinearSolver {
 struct BreathingOptions {
   BreathingPatternKind pattern = BreathingPatternKind::ConstantFlow;
   Drive drive = Drive::Flow;
-  double tidal_volume = 600e-6;        ///< inhaled volume of one breath [m^3], > 0
-  double inhalation_flow = 3e-4;       ///< plateau flow of the constant-flow inhalation [m^3/s], > 0 (18 L/min)
-  double exhalation_flow = 5e-4;       ///< plateau flow of the constant-flow exhalation [m^3/s], > 0
+  double tidal_volume = 600 * units::kMillilitre;      ///< inhaled volume of one breath [m^3], > 0
+  double inhalation_flow = 18 * units::kLitrePerMinute;  ///< plateau flow of the constant-flow inhalation [m^3/s], > 0
+  double exhalation_flow = 500 * units::kMillilitrePerSecond;  ///< plateau flow of the constant-flow exhalation [m^3/s], > 0
   double ramp = 0.4;                   ///< duration of each smooth (raised-cosine) ramp [s], >= 0
   double breath_hold = 0;              ///< pause at end-inspiration [s], >= 0
   double breaths_per_min = 12;         ///< breathing rate [1/min], > 0: period of sinusoidal breaths and of repeated breaths
@@ -55,41 +62,46 @@ struct BreathingOptions {
   std::string table_file;              ///< CSV time_s,flow_mL_per_s for pattern = Table (resolved against case_dir)
   std::vector<double> table_time;      ///< [s] strictly increasing from 0 (filled from table_file when empty)
   std::vector<double> table_flow;      ///< [m^3/s] trachea flow at table_time, inhalation > 0
+  bool operator==(const BreathingOptions&) const = default;
 };
 
 struct GasOptions {
   double density = 1.18;               ///< air density [kg/m^3], > 0 (reference model)
   double viscosity = 1.79e-5;          ///< air dynamic viscosity [Pa s], > 0 (reference model)
+  bool operator==(const GasOptions&) const = default;
 };
 
 struct MechanicsOptions {
   ResistanceModel resistance_model = ResistanceModel::Pedley;
   double pedley_gamma = 0.327;         ///< Pedley gamma [-], > 0 (also van Ertbruggen's value beyond generation 7)
   bool inertance = false;              ///< add I = rho L / (pi r^2) to every airway
-  double lung_specific_elastance = 13.8 * 98.0665;       ///< E_s [Pa], > 0 (Chiumello et al. 2008)
-  double chest_wall_specific_elastance = 5.7 * 98.0665;  ///< [Pa], >= 0 (lung/total ratio 0.71)
-  /// Lumped Kelvin-Voigt tissue damping of the whole lung [Pa s/m^3], >= 0 (32.9 cmH2O s/L, Roth 2017).
-  double tissue_damping = 2.0 * 98.0665 / 1e-3;
-  double pleural_pressure_frc = -4.11 * 98.0665;        ///< mean pleural pressure at FRC [Pa], < 0
+  double lung_specific_elastance = 13.8 * units::kCmH2O;       ///< E_s [Pa], > 0 (Chiumello et al. 2008)
+  double chest_wall_specific_elastance = 5.7 * units::kCmH2O;  ///< [Pa], >= 0 (lung/total ratio 0.71)
+  /// Lumped Kelvin-Voigt tissue damping of the whole lung [Pa s/m^3], >= 0 (2 cmH2O s/L; the
+  /// reference model's lumped 32.9 cmH2O s/L, Roth et al. 2017, is discussed in options.cpp).
+  double tissue_damping = 2 * units::kCmH2OSecondPerLitre;
+  double pleural_pressure_frc = -4.11 * units::kCmH2O;  ///< mean pleural pressure at FRC [Pa], < 0
   /// Hydrostatic pleural pressure gradient along gravity at standard gravity [Pa/m], >= 0 (0.25 cmH2O/cm).
-  double pleural_pressure_gradient = 0.25 * 98.0665 / 1e-2;
-  double frc = 3.3e-3;                 ///< standing (upright) functional residual capacity [m^3], > 0
+  double pleural_pressure_gradient = 0.25 * units::kCmH2OPerCentimetre;
+  double frc = 3300 * units::kMillilitre;  ///< standing (upright) functional residual capacity [m^3], > 0
   double frc_standing_over_supine = 1.4;  ///< FRC ratio standing/supine [-], >= 1 (Ibanez & Raurich 1982)
-  double total_lung_capacity = 6.0e-3;    ///< TLC [m^3]: FRC + tidal volume must not exceed it
+  double total_lung_capacity = 6000 * units::kMillilitre;  ///< TLC [m^3]: FRC + tidal volume must not exceed it
   double region_elastance_factor = 1.0;   ///< elastance multiplier of clusters with cluster_region != 0, > 0
   double region_damping_factor = 1.0;     ///< damping multiplier of clusters with cluster_region != 0, > 0
   std::array<double, 5> lobe_elastance_factor{1, 1, 1, 1, 1};  ///< per lobe RUL..LLL, > 0
   std::string cluster_field_file;      ///< optional CSV cluster_id,E_factor[,eta_factor] (resolved against case_dir)
   /// Per-cluster elastance / damping multipliers (empty = 1); filled from cluster_field_file when empty.
   std::vector<double> cluster_elastance_factor, cluster_damping_factor;
+  bool operator==(const MechanicsOptions&) const = default;
 };
 
 struct SolverOptions {
-  double time_step = 5e-3;             ///< largest time step [s], > 0; phase boundaries are always step ends
+  double time_step = 5 * units::kMillisecond;  ///< largest time step [s], > 0; phase boundaries are always step ends
   int output_every = 1;                ///< store every k-th step in FlowSolution (phase boundaries and the last step always), >= 1
   double newton_tolerance = 1e-7;      ///< converged when every airway's pressure residual is below this [Pa], > 0
   int newton_max_iterations = 30;      ///< Newton iterations per step before the step fails, >= 1
   LinearSolver linear_solver = LinearSolver::Tree;
+  bool operator==(const SolverOptions&) const = default;
 };
 
 struct FlowOptions {
@@ -99,12 +111,20 @@ struct FlowOptions {
   SolverOptions solver;
   std::string case_dir;                ///< directory relative file names resolve against ("" = working directory)
 
-  /// Check every field against its valid range. Throws InputError listing every problem, each with
-  /// the case key, the value, the valid range and the unit.
+  /// Check every key's range (option_keys()) and the checks across keys. Throws InputError listing
+  /// every problem, each with the case key, the value, the valid range and the unit.
   void validate() const;
+  bool operator==(const FlowOptions&) const = default;
 };
 
-/// Case-file spelling of the enums (the schema's choices).
+/// The case keys of this stage, declared once (options.cpp).
+const spec::Table<FlowOptions>& option_keys();
+
+/// Case-file spelling of the enums (the keys' choices, in the order of the enum values).
+inline constexpr const char* kResistanceModelNames[] = {"poiseuille", "pedley", "van_ertbruggen"};
+inline constexpr const char* kBreathingPatternNames[] = {"constant_flow", "sinusoidal", "table"};
+inline constexpr const char* kDriveNames[] = {"flow", "pressure"};
+inline constexpr const char* kLinearSolverNames[] = {"tree", "sparse_lu"};
 const char* to_string(ResistanceModel m);
 const char* to_string(BreathingPatternKind p);
 const char* to_string(Drive d);

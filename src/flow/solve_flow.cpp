@@ -19,14 +19,13 @@
 #include "core/units.hpp"
 #include "flow/breathing.hpp"
 #include "flow/solver.hpp"
+#include "geometry/lobe.hpp"
 
 namespace lungdose::flow {
 
 using namespace units;
 
 namespace {
-
-constexpr const char* kLobeNames[5] = {"RUL", "RML", "RLL", "LUL", "LLL"};
 
 std::string read_text(const std::string& name, const std::string& dir, const char* key) {
   std::filesystem::path path(name);
@@ -341,8 +340,8 @@ nlohmann::json flow_summary_json(const FlowSolution& sol, const FlowReport& r) {
   j["pleural_pressure_range_cmH2O"] = {s.min_pleural_pressure / kCmH2O, s.max_pleural_pressure / kCmH2O};
   j["time_constants_s"] = {{"tissue", s.tissue_time_constant}, {"respiratory_system", s.respiratory_time_constant}};
   for (int l = 0; l < 5; ++l) {
-    j["lobe_tidal_share"][kLobeNames[l]] = s.lobe_tidal_share[l];
-    j["lobe_volume_share"][kLobeNames[l]] = s.lobe_volume_share[l];
+    j["lobe_tidal_share"][std::string(geometry::kLobeNames[l])] = s.lobe_tidal_share[l];
+    j["lobe_volume_share"][std::string(geometry::kLobeNames[l])] = s.lobe_volume_share[l];
   }
   j["ventilation_by_height_decile"] = json::array();
   for (double v : s.ventilation_by_height_decile) j["ventilation_by_height_decile"].push_back(finite_or_null(v));

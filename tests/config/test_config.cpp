@@ -1,7 +1,9 @@
 // Case file parsing and validation (src/config): the schema is data, errors come all at once.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "config/load.hpp"
@@ -40,7 +42,9 @@ TEST(Config, ValuesConvertedToSiOnReading) {
   const auto c = load_case_text("[breathing]\ntidal_volume_mL = 1000\ninhalation_flow_L_per_min = 30\n", "case.toml");
   EXPECT_DOUBLE_EQ(c.flow.breathing.tidal_volume, 1000 * lungdose::units::kMillilitre);
   EXPECT_DOUBLE_EQ(c.flow.breathing.inhalation_flow, 30 * lungdose::units::kLitrePerMinute);
-  EXPECT_DOUBLE_EQ(c.resolved_si["breathing"]["tidal_volume"].get<double>(), 1e-3);
+  EXPECT_DOUBLE_EQ(c.resolved_si["breathing"]["tidal_volume_m3"].get<double>(), 1e-3);
+  EXPECT_DOUBLE_EQ(c.resolved_si["breathing"]["inhalation_flow_m3_per_s"].get<double>(), 30 * lungdose::units::kLitrePerMinute);
+  EXPECT_EQ(c.resolved_si["breathing"]["pattern"].get<std::string>(), "constant_flow");
   EXPECT_DOUBLE_EQ(c.as_written["breathing"]["tidal_volume_mL"].get<double>(), 1000);
 }
 
@@ -110,12 +114,89 @@ TEST(Config, MissingCaseFileIsInputError) {
   }
 }
 
-TEST(Config, EveryKeyHasDocUnitConventionAndValidDefault) {
+TEST(Config, EveryKeyHasDocSectionAndMember) {
   for (const auto& k : case_schema().keys) {
-    EXPECT_FALSE(k.doc.empty()) << k.key;
-    EXPECT_NE(k.key.find('.'), std::string::npos) << k.key;
-    EXPECT_TRUE(static_cast<bool>(k.apply)) << k.key;
+    EXPECT_FALSE(k.doc.empty()) << k.name;
+    EXPECT_NE(k.name.find('.'), std::string::npos) << k.name;
+    EXPECT_TRUE(static_cast<bool>(k.set)) << k.name;
   }
+}
+
+TEST(Config, KeyNamesEndInTheirUnitAndSiNamesAreUnique) {
+  std::set<std::string> si;
+  for (const auto& k : case_schema().keys) {
+    if (!k.unit.suffix.empty()) {
+      const std::string end = "_" + std::string(k.unit.suffix);
+      EXPECT_TRUE(k.name.size() > end.size() && k.name.compare(k.name.size() - end.size(), end.size(), end) == 0)
+          << k.name << " should end in " << end;
+    }
+    if (k.get) {
+      EXPECT_TRUE(si.insert(k.si_name()).second) << "two keys report " << k.si_name();
+    }
+  }
+}
+
+TEST(Config, EveryDefaultIsInRangeAndReadsBackExactly) {
+  // The default of a key is its member's default, printed in the key's unit; reading that printed
+  // value back gives the member's default bit for bit.
+  const CaseConfig& d = default_options();
+  for (const auto& k : case_schema().keys) {
+    if (!k.get) continue;
+    EXPECT_FALSE(k.problem(d).has_value()) << *k.problem(d);
+    CaseConfig c = d;
+    k.set(c, k.default_value(d));
+    EXPECT_EQ(k.get(c), k.get(d)) << k.name;
+  }
+}
+
+namespace {
+/// A valid value of the key other than its default (in the key's unit).
+Value other_value(const CaseKey& k, const Value& def) {
+  switch (k.kind) {
+    case Kind::Real: {
+      const double lo = std::isfinite(k.range.lo) ? k.range.lo : -1, hi = std::isfinite(k.range.hi) ? k.range.hi : lo + 2;
+      const double x = std::get<double>(def);
+      const double v = lo + 0.25 * (hi - lo);
+      return v != x ? v : lo + 0.75 * (hi - lo);
+    }
+    case Kind::Integer: return std::get<std::int64_t>(def) != k.int_hi ? k.int_hi : k.int_lo;
+    case Kind::Boolean: return !std::get<bool>(def);
+    case Kind::String: return std::get<std::string>(def) + "x.csv";
+    case Kind::Choice: return std::get<std::string>(def) != k.choices[0] ? k.choices[0] : k.choices[1];
+  }
+  return def;
+}
+}  // namespace
+
+TEST(Config, EveryKeySetsItsOwnMemberAndNoOther) {
+  // Each key writes the member it reads, and no two keys share a member: setting one key to another
+  // valid value changes that key's value only.
+  const auto& keys = case_schema().keys;
+  const CaseConfig& d = default_options();
+  for (const auto& k : keys) {
+    if (!k.get) continue;
+    CaseConfig c = d;
+    const Value v = other_value(k, k.default_value(d));
+    k.set(c, v);
+    EXPECT_EQ(k.value_in_unit(c), k.kind == Kind::Real ? Value(lungdose::spec::detail::in_unit(std::get<double>(v) * k.unit.si_factor, k.unit.si_factor)) : v) << k.name;
+    EXPECT_NE(k.get(c), k.get(d)) << k.name;
+    for (const auto& other : keys) {
+      if (&other != &k && other.get) {
+        EXPECT_EQ(other.get(c), other.get(d)) << "setting " << k.name << " changed " << other.name;
+      }
+    }
+  }
+}
+
+TEST(Config, EmptyCaseEqualsTheDefaultConstructedOptionsOfEveryStage) {
+  // A stage built in C++ with default options runs the same case as an empty case file.
+  const CaseConfig c = load_case_text("", "empty.toml");
+  EXPECT_EQ(c.run, RunOptions{});
+  EXPECT_EQ(c.flow, lungdose::flow::FlowOptions{});
+}
+
+TEST(Config, DefaultOptionsOfEveryStageAreValid) {
+  EXPECT_NO_THROW(lungdose::flow::FlowOptions{}.validate());
 }
 
 TEST(Config, DocsConfigMdIsUpToDate) {

@@ -1,46 +1,93 @@
+// The case keys of the aerosol stage ([aerosol]) and of the carrier gas (particles.air_*), declared
+// once: unit, valid range, documentation and member. Defaults are the AerosolOptions and
+// AirProperties initialisers. Reference cases (Grill et al.; data/reference/reference_cases.csv):
+// small aerosol MMAD 3.1 um, GSD 1.6, unit density.
 #include "aerosol/options.hpp"
 
-#include <cmath>
 #include <string>
 #include <vector>
 
 #include "aerosol/size_distribution.hpp"
 #include "core/error.hpp"
-#include "core/units.hpp"
+#include "core/option_spec.hpp"
 
 namespace lungdose::aerosol {
 
-void AerosolOptions::validate() const {
-  std::vector<std::string> p;
-  auto range = [&](const char* key, double v, double lo, double hi, bool lo_open, const char* unit, double scale) {
-    const double x = v / scale;
-    if (!std::isfinite(v) || (lo_open ? !(v > lo) : !(v >= lo)) || !(v <= hi))
-      p.push_back(fmt::format("{} = {} is outside {}{}, {}] {}", key, x, lo_open ? "(" : "[", lo / scale, hi / scale, unit));
-  };
-  range("aerosol.mmad_um", mmad, 0, 1e-4, true, "um", units::kMicrometre);
-  range("aerosol.gsd", gsd, 1, 4, false, "", 1);
-  range("aerosol.diameter_um", diameter, 0, 1e-4, true, "um", units::kMicrometre);
-  range("aerosol.density_g_per_cm3", density, 0, 25000, true, "g/cm3", units::kGramPerCubicCentimetre);
-  range("particles.air_viscosity_Pa_s", air.viscosity, 0, 1e-3, true, "Pa s", 1);
-  range("particles.air_density_kg_per_m3", air.density, 0, 100, false, "kg/m3", 1);
-  range("particles.air_mean_free_path_um", air.mean_free_path, 0, 1e-5, false, "um", units::kMicrometre);
-  range("particles.temperature_K", air.temperature, 0, 1000, true, "K", 1);
-  if (distribution == SizeDistribution::Table) {
-    if (table.empty() && size_table_file.empty())
+using namespace spec;
+
+namespace {
+
+template <std::size_t N>
+std::vector<std::string> names(const char* const (&n)[N]) {
+  return {std::begin(n), std::end(n)};
+}
+
+Table<AerosolOptions> make_table() {
+  using O = AerosolOptions;
+  Table<O> t;
+  t.choice("aerosol.distribution", names(kSizeDistributionNames), &O::distribution,
+           "Size distribution: log-normal by MMAD and GSD, one diameter, or a size table (CSV)");
+  t.real("aerosol.mmad_um", unit::um, closed(0.01, 50), &O::mmad,
+         "Mass median aerodynamic diameter of the log-normal (reference case 4A: 3.1 um)");
+  t.real("aerosol.gsd", unit::none, closed(1, 4), &O::gsd,
+         "Geometric standard deviation of the log-normal size distribution (1 = monodisperse; reference case 4A: 1.6)");
+  t.choice("aerosol.weighting", names(kSizeWeightingNames), &O::weighting,
+           "Sampling of sizes: by mass (every particle carries equal mass; recommended for dose) or by count (Hatch-Choate count median; own masses)");
+  t.real("aerosol.diameter_um", unit::um, closed(0.001, 100), &O::diameter,
+         "Aerodynamic diameter of a monodisperse aerosol (distribution = \"monodisperse\")");
+  t.text("aerosol.size_table", &O::size_table_file,
+         "Size table for distribution = \"table\": CSV with columns diameter_um (aerodynamic) and mass_fraction; relative to the case file");
+  t.real("aerosol.density_g_per_cm3", unit::g_per_cm3, left_open(0, 25), &O::density,
+         "Particle material density (1 = unit density, aerodynamic = geometric diameter up to slip)");
+  t.boolean("aerosol.mouth_throat_filter", &O::mouth_throat_filter,
+            "Remove particles in the mouth and throat before the trachea (Stahlhofen et al. 1989 / ICRP 66 ET2)");
+  t.check("aerosol.size_table", [](const O& o, std::vector<std::string>& p) {
+    if (o.distribution != SizeDistribution::Table) return;
+    if (o.table.empty() && o.size_table_file.empty())
       p.push_back("aerosol.size_table = \"\": required when aerosol.distribution = \"table\" (a CSV file)");
-    if (!table.empty()) {
+    if (!o.table.empty()) {
       try {
-        check_size_table(table, "aerosol.size_table");
+        check_size_table(o.table, "aerosol.size_table");
       } catch (const InputError& e) {
         p.push_back(e.what());
       }
     }
-  }
-  if (!p.empty()) {
-    std::string msg = "invalid aerosol options:";
-    for (const auto& s : p) msg += "\n  " + s;
-    throw InputError(msg);
-  }
+  });
+  return t;
+}
+
+// Air of the reference model (Grill et al.; data/reference/particle_constants.csv, mechanics.csv).
+// Ranges: gases at body conditions; viscosity from 1e-6 Pa s (well below any gas) to 1e-3 Pa s,
+// temperature 200-400 K (inhaled air from -73 to 127 degC; the lungs hold it at 310 K).
+Table<AirProperties> make_air_table() {
+  using O = AirProperties;
+  Table<O> t;
+  t.real("particles.air_viscosity_Pa_s", unit::Pa_s, closed(1e-6, 1e-3), &O::viscosity,
+         "Dynamic viscosity of air (reference model: 1.79e-5)");
+  t.real("particles.air_density_kg_per_m3", unit::kg_per_m3, closed(0, 100), &O::density,
+         "Air density (buoyancy, particle Reynolds number; reference model: 1.18)");
+  t.real("particles.air_mean_free_path_um", unit::um, closed(0, 10), &O::mean_free_path,
+         "Mean free path of air for the Cunningham slip correction (Hinds 1999: 0.0665)");
+  t.real("particles.temperature_K", unit::K, closed(200, 400), &O::temperature, "Air temperature for Brownian motion (37 degC)");
+  return t;
+}
+
+}  // namespace
+
+const Table<AerosolOptions>& option_keys() {
+  static const Table<AerosolOptions> table = make_table();
+  return table;
+}
+
+const Table<AirProperties>& air_option_keys() {
+  static const Table<AirProperties> table = make_air_table();
+  return table;
+}
+
+void AerosolOptions::validate() const {
+  auto p = option_keys().problems(*this);
+  for (auto& q : air_option_keys().problems(air)) p.push_back(std::move(q));
+  throw_problems(p, "aerosol");
 }
 
 }  // namespace lungdose::aerosol

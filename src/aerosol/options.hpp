@@ -1,11 +1,17 @@
 #pragma once
-/// Options of the aerosol stage (case file section [aerosol]). SI units; defaults and valid ranges in
-/// src/config/schema_aerosol.cpp (the single source of truth for the case file; the defaults below
-/// equal the schema's so that code and tests that build options by hand get the same case).
+/// Options of the aerosol stage (case file section [aerosol]). SI units. Each field's initialiser is
+/// the default of its case key; the keys (unit, range, doc) are declared once, in options.cpp
+/// (option_keys(), and air_option_keys() for the carrier gas), and validate() checks them.
 #include <string>
 #include <vector>
 
 #include "aerosol/slip.hpp"
+#include "core/units.hpp"
+
+namespace lungdose::spec {
+template <class O>
+class Table;
+}  // namespace lungdose::spec
 
 namespace lungdose::aerosol {
 
@@ -28,22 +34,34 @@ struct SizeTable {
   std::vector<double> aerodynamic_diameter;  ///< [m], > 0
   std::vector<double> mass_fraction;         ///< [-], >= 0
   bool empty() const { return aerodynamic_diameter.empty(); }
+  bool operator==(const SizeTable&) const = default;
 };
+
+/// Case-file spelling of the enums (in the order of their values).
+inline constexpr const char* kSizeDistributionNames[] = {"lognormal", "monodisperse", "table"};
+inline constexpr const char* kSizeWeightingNames[] = {"mass", "count"};
 
 struct AerosolOptions {
   SizeDistribution distribution = SizeDistribution::Lognormal;
   SizeWeighting weighting = SizeWeighting::Mass;
-  double mmad = 3.1e-6;       ///< mass median aerodynamic diameter [m], (0, 1e-4]
+  double mmad = 3.1 * units::kMicrometre;      ///< mass median aerodynamic diameter [m], [0.01, 50] um
   double gsd = 1.6;           ///< geometric standard deviation [-], [1, 4]; 1 = monodisperse
-  double diameter = 3.1e-6;   ///< aerodynamic diameter of a monodisperse aerosol [m]
+  double diameter = 3.1 * units::kMicrometre;  ///< aerodynamic diameter of a monodisperse aerosol [m], [0.001, 100] um
   std::string size_table_file;  ///< CSV with columns diameter_um,mass_fraction (for Table; read if `table` is empty)
   SizeTable table;            ///< the size table itself (takes precedence over size_table_file)
-  double density = 1000;      ///< particle material density [kg/m^3], (0, 25000]
+  double density = 1 * units::kGramPerCubicCentimetre;  ///< particle material density [kg/m^3], (0, 25000]
   bool mouth_throat_filter = true;  ///< apply the Stahlhofen et al. (1989) mouth-throat filter
   AirProperties air;          ///< carrier gas (slip correction for d_ae <-> d)
 
-  /// Throws InputError naming every invalid field, its value, the valid range and unit.
+  /// Throws InputError naming every invalid field (its keys and the carrier gas's), its value, the
+  /// valid range and unit.
   void validate() const;
+  bool operator==(const AerosolOptions&) const = default;
 };
+
+/// The case keys of this stage, declared once (options.cpp).
+const spec::Table<AerosolOptions>& option_keys();
+/// The keys of the carrier gas, particles.air_* (set for the aerosol and the particle stage alike).
+const spec::Table<AirProperties>& air_option_keys();
 
 }  // namespace lungdose::aerosol

@@ -3,10 +3,7 @@
 /// core/option_spec.hpp) for its member of CaseConfig, in the order docs/config.md lists them.
 /// docs/config.md (`lungdose config --markdown`) and the default case (`config --default`) are
 /// generated from it.
-#include <cstdint>
-#include <functional>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "config/case_config.hpp"
@@ -32,27 +29,5 @@ std::vector<std::string> sections(const CaseTable& t);
 
 /// The keys of the [run] section (RunOptions).
 const spec::Table<RunOptions>& run_option_keys();
-
-// --- Sections still declared here (a key with an explicit default; write-only) --------------------
-using KeySpec = CaseKey;
-using RealField = std::function<double&(CaseConfig&)>;
-KeySpec real_key(std::string key, std::string_view unit, double si_factor, double min, double max, double def,
-                 std::string doc, RealField field);
-/// Same with an exclusive lower bound (value must be > min).
-KeySpec positive_key(std::string key, std::string_view unit, double si_factor, double max, double def, std::string doc,
-                     RealField field);
-KeySpec int_key(std::string key, std::int64_t min, std::int64_t max, std::int64_t def, std::string doc,
-                std::function<void(CaseConfig&, std::int64_t)> set);
-KeySpec bool_key(std::string key, bool def, std::string doc, std::function<bool&(CaseConfig&)> field);
-KeySpec string_key(std::string key, std::string def, std::string doc, std::function<std::string&(CaseConfig&)> field);
-KeySpec choice_key(std::string key, std::vector<std::string> choices, std::string def, std::string doc,
-                   std::function<void(CaseConfig&, int index)> set);
-using Schema = CaseTable;
-void add_subject_keys(Schema& s);
-void add_tree_keys(Schema& s);
-void add_flow_keys(Schema& s);
-void add_aerosol_keys(Schema& s);
-void add_particles_keys(Schema& s);
-void add_analysis_keys(Schema& s);
 
 }  // namespace lungdose::config

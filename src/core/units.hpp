@@ -5,6 +5,8 @@
 
 namespace lungdose::units {
 
+// Fractions
+inline constexpr double kPercent = 0.01;
 // Length
 inline constexpr double kMetre = 1.0;
 inline constexpr double kCentimetre = 1e-2;

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <filesystem>
 #include <limits>
+#include <map>
 
 #include "core/error.hpp"
 #include "core/units.hpp"
 #include "geometry/image_io.hpp"
+#include "geometry/lobe.hpp"
 #include "geometry/shells.hpp"
 #include "geometry/stl.hpp"
 #include "geometry/synthetic.hpp"
@@ -96,6 +98,7 @@ std::vector<std::uint8_t> basal_peripheral_lower_lobes(const Subject& s) {
 }  // namespace
 
 Subject build_subject(const SubjectOptions& opts) {
+  opts.validate();
   Subject s;
   s.name = opts.name;
   switch (opts.source) {
@@ -104,7 +107,9 @@ Subject build_subject(const SubjectOptions& opts) {
       break;
     case SubjectSource::LabelImage: {
       const auto path = resolve(opts.label_image, opts.case_dir);
-      s.image = read_label_image(path, opts.label_map);
+      std::map<std::string, int> labels;
+      for (int l = 0; l < kLobeCount; ++l) labels[std::string(kLobeNames[l])] = opts.label_map[l];
+      s.image = read_label_image(path, labels);
       s.sources.push_back(path);
       break;
     }

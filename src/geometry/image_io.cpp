@@ -21,6 +21,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "geometry/lobe.hpp"
+#include "geometry/options.hpp"
 
 namespace lungdose::geometry {
 
@@ -254,7 +255,9 @@ std::string geometry_text(const Vec3& v, double scale) {
 }  // namespace
 
 std::map<std::string, int> default_label_map() {
-  return {{"RUL", 12}, {"RML", 13}, {"RLL", 14}, {"LUL", 10}, {"LLL", 11}};
+  std::map<std::string, int> m;
+  for (int l = 0; l < kLobeCount; ++l) m[std::string(kLobeNames[l])] = kTotalSegmentatorLobeLabels[l];
+  return m;
 }
 
 LabelImage read_label_image(const std::string& path, const std::map<std::string, int>& label_map) {

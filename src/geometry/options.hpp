@@ -1,9 +1,16 @@
 #pragma once
-/// Options of the subject stage (case file section [subject]). SI units; defaults live in the schema
-/// (src/config/schema_subject.cpp), the single source of truth.
+/// Options of the subject stage (case file section [subject]). SI units. Each field's initialiser is
+/// the default of its case key; the keys (unit, range, doc) are declared once, in options.cpp
+/// (option_keys()), and validate() checks them.
 #include <array>
-#include <map>
 #include <string>
+
+#include "core/units.hpp"
+
+namespace lungdose::spec {
+template <class O>
+class Table;
+}  // namespace lungdose::spec
 
 namespace lungdose::geometry {
 
@@ -17,27 +24,52 @@ enum class BuiltinRegion {
   BasalPeripheralLowerLobes,
 };
 
+/// Case-file spelling of the enums (in the order of their values).
+inline constexpr const char* kSubjectSourceNames[] = {"synthetic", "label_image", "surfaces"};
+inline constexpr const char* kPostureNames[] = {"upright", "supine"};
+inline constexpr const char* kBuiltinRegionNames[] = {"none", "basal_peripheral_lower_lobes"};
+
+/// Lobe labels of TotalSegmentator v2, task "total" (Wasserthal et al. 2023, Radiol Artif Intell
+/// 5:e230024), RUL..LLL: LUL 10, LLL 11, RUL 12, RML 13, RLL 14.
+inline constexpr std::array<int, 5> kTotalSegmentatorLobeLabels{12, 13, 14, 10, 11};
+
+/// The built-in synthetic adult (synthetic.hpp).
 struct SyntheticOptions {
-  double height = 0;           ///< body height [m]; scales the lung shape
-  double gas_volume = 0;       ///< total gas volume at the imaged state [m^3] (mean tidal breath-hold)
-  double voxel_size = 0;       ///< voxel edge [m]
-  std::array<double, 5> lobe_fraction_target{};  ///< target lobar fractions (RUL..LLL), sum 1
+  double height = 175 * units::kCentimetre;      ///< body height [m]; scales the lung shape
+  /// Total gas volume at the imaged state [m^3] (mean tidal breath-hold: FRC about 3.3 L plus half a
+  /// tidal volume).
+  double gas_volume = 3500 * units::kMillilitre;
+  double voxel_size = 2 * units::kMillimetre;    ///< voxel edge [m]
+  /// Target lobar fractions (RUL..LLL), sum 1: Yamada et al. 2020, Respiration 99:598, Table 3,
+  /// supine means of healthy subjects (data/reference/lobar_volume_fractions.csv).
+  std::array<double, 5> lobe_fraction_target{17.9 * units::kPercent, 9.3 * units::kPercent, 26.5 * units::kPercent,
+                                             23.1 * units::kPercent, 23.2 * units::kPercent};
+  bool operator==(const SyntheticOptions&) const = default;
 };
 
 struct SubjectOptions {
   SubjectSource source = SubjectSource::Synthetic;
   Posture posture = Posture::Upright;
+  std::string name = "synthetic-adult";  ///< subject id for reports
   SyntheticOptions synthetic;
   std::string label_image;     ///< path of a lobe label image (.nii, .nii.gz, .nrrd, .seg.nrrd, .mha, .mhd)
-  std::map<std::string, int> label_map;   ///< lobe name -> label value in the image
+  std::array<int, 5> label_map = kTotalSegmentatorLobeLabels;  ///< label value of each lobe (RUL..LLL) in the image
   std::array<std::string, 5> lobe_surfaces;  ///< STL path per lobe (RUL..LLL)
-  double surface_unit = 1e-3;  ///< length unit of STL coordinates [m] (1e-3: millimetres)
-  double surface_voxel_size = 2e-3;  ///< voxel edge used to voxelise surfaces [m]
+  double surface_unit = 1 * units::kMillimetre;        ///< length unit of STL coordinates [m] (1e-3: millimetres)
+  double surface_voxel_size = 2 * units::kMillimetre;  ///< voxel edge used to voxelise surfaces [m]
   std::string ct_image;        ///< optional CT in HU on the label grid
   std::string region_mask;     ///< optional region/disease mask on the label grid
   BuiltinRegion builtin_region = BuiltinRegion::None;  ///< used when region_mask is empty
-  std::string name;            ///< subject id for reports
   std::string case_dir;        ///< directory relative paths are resolved against
+
+  /// Throws InputError naming every key out of its range and every missing input file name.
+  void validate() const;
+  bool operator==(const SubjectOptions&) const = default;
 };
+
+/// The case keys of this stage, declared once (options.cpp).
+const spec::Table<SubjectOptions>& option_keys();
+/// The subject.synthetic.* keys and the checks of a synthetic subject (part of option_keys()).
+const spec::Table<SyntheticOptions>& synthetic_option_keys();
 
 }  // namespace lungdose::geometry

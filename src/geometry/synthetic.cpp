@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/option_spec.hpp"
 #include "core/units.hpp"
 #include "geometry/lobe.hpp"
 
@@ -247,47 +248,7 @@ bool merge_lobe_fragments(const Block& b, std::vector<std::uint8_t>& labels) {
 
 }  // namespace
 
-void validate_synthetic_options(const SyntheticOptions& o) {
-  LD_CHECK_INPUT(std::isfinite(o.height) && o.height >= kSyntheticMinHeight && o.height <= kSyntheticMaxHeight,
-                 "subject.synthetic.height_cm = {} is outside [{}, {}] cm (synthetic body height)", o.height * 100,
-                 kSyntheticMinHeight * 100, kSyntheticMaxHeight * 100);
-  LD_CHECK_INPUT(std::isfinite(o.gas_volume) && o.gas_volume >= kSyntheticMinGasVolume &&
-                     o.gas_volume <= kSyntheticMaxGasVolume,
-                 "subject.synthetic.gas_volume_mL = {} is outside [{}, {}] mL (synthetic lung gas volume)",
-                 o.gas_volume * 1e6, kSyntheticMinGasVolume * 1e6, kSyntheticMaxGasVolume * 1e6);
-  LD_CHECK_INPUT(std::isfinite(o.voxel_size) && o.voxel_size >= kSyntheticMinVoxelSize &&
-                     o.voxel_size <= kSyntheticMaxVoxelSize,
-                 "subject.synthetic.voxel_size_mm = {} is outside [{}, {}] mm (synthetic voxel edge)",
-                 o.voxel_size * 1e3, kSyntheticMinVoxelSize * 1e3, kSyntheticMaxVoxelSize * 1e3);
-  const double max_voxel = std::cbrt(o.gas_volume / (2 * kSyntheticMinVoxelsPerLung));
-  LD_CHECK_INPUT(o.voxel_size <= max_voxel,
-                 "subject.synthetic.voxel_size_mm = {} is too coarse for gas_volume_mL = {}: at most {:.3g} mm "
-                 "(each lung needs >= {} voxels)",
-                 o.voxel_size * 1e3, o.gas_volume * 1e6, max_voxel * 1e3, kSyntheticMinVoxelsPerLung);
-  const double voxels = o.gas_volume / (o.voxel_size * o.voxel_size * o.voxel_size);
-  LD_CHECK_INPUT(voxels <= kSyntheticMaxVoxels,
-                 "subject.synthetic.voxel_size_mm = {} is too fine for gas_volume_mL = {}: {:.3g} lung voxels, at "
-                 "most {:.3g}",
-                 o.voxel_size * 1e3, o.gas_volume * 1e6, voxels, kSyntheticMaxVoxels);
-  double sum = 0;
-  for (int l = 0; l < kLobeCount; ++l) {
-    const double f = o.lobe_fraction_target[l];
-    LD_CHECK_INPUT(std::isfinite(f) && f >= kSyntheticMinLobeFraction && f <= kSyntheticMaxLobeFraction,
-                   "subject.synthetic.fraction_{}_pct = {} is outside [{}, {}] %", kLobeNames[l], f * 100,
-                   kSyntheticMinLobeFraction * 100, kSyntheticMaxLobeFraction * 100);
-    sum += f;
-  }
-  LD_CHECK_INPUT(std::fabs(sum - 1) <= 0.005,
-                 "subject.synthetic.fraction_*_pct sum to {:.2f}: the five lobar fractions must sum to 100 "
-                 "(within 0.5, %)",
-                 sum * 100);
-  const auto& t = o.lobe_fraction_target;
-  const double right = (t[0] + t[1] + t[2]) / sum;
-  LD_CHECK_INPUT(right >= kSyntheticMinRightShare && right <= kSyntheticMaxRightShare,
-                 "subject.synthetic.fraction_RUL_pct + RML + RLL = {:.2f} % (right lung share) is outside [{}, {}] % "
-                 "for the synthetic subject",
-                 right * 100, kSyntheticMinRightShare * 100, kSyntheticMaxRightShare * 100);
-}
+void validate_synthetic_options(const SyntheticOptions& o) { synthetic_option_keys().validate(o, "synthetic subject"); }
 
 LabelImage make_synthetic_lungs(const SyntheticOptions& opts) {
   validate_synthetic_options(opts);

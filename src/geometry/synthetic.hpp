@@ -27,23 +27,16 @@
 
 namespace lungdose::geometry {
 
-/// Valid ranges checked by validate_synthetic_options (SI units).
-inline constexpr double kSyntheticMinHeight = 1.0;         ///< [m]
-inline constexpr double kSyntheticMaxHeight = 2.5;         ///< [m]
-inline constexpr double kSyntheticMinGasVolume = 0.5e-3;   ///< [m^3]
-inline constexpr double kSyntheticMaxGasVolume = 10e-3;    ///< [m^3]
-inline constexpr double kSyntheticMinVoxelSize = 0.25e-3;  ///< [m]
-inline constexpr double kSyntheticMaxVoxelSize = 10e-3;    ///< [m]
+/// Limits of the synthetic subject beyond the ranges of its keys (geometry/options.cpp).
 inline constexpr double kSyntheticMinVoxelsPerLung = 2000; ///< gas_volume / voxel_size^3 / 2 at least
 inline constexpr double kSyntheticMaxVoxels = 5e7;         ///< gas_volume / voxel_size^3 at most
-inline constexpr double kSyntheticMinLobeFraction = 0.01;  ///< each lobe target in [0.01, 0.9]
-inline constexpr double kSyntheticMaxLobeFraction = 0.9;
 inline constexpr double kSyntheticMinRightShare = 0.40;    ///< RUL + RML + RLL target in [0.40, 0.65]
 inline constexpr double kSyntheticMaxRightShare = 0.65;
 
 /// Throws InputError naming the field (case-file key), its value and the valid range when any option
-/// is out of range: height, gas_volume, voxel_size (and at least kSyntheticMinVoxelsPerLung voxels per
-/// lung, at most kSyntheticMaxVoxels in all), each lobe fraction, their sum (1 within 0.005) and the right-lung share.
+/// is out of the range of its key (synthetic_option_keys()) or the checks across them fail: at least
+/// kSyntheticMinVoxelsPerLung voxels per lung, at most kSyntheticMaxVoxels in all, lobe fractions
+/// summing to 1 within 0.005 and a right-lung share in [kSyntheticMinRightShare, kSyntheticMaxRightShare].
 void validate_synthetic_options(const SyntheticOptions& opts);
 
 /// Build the synthetic lungs. Deterministic (same image for any thread count).

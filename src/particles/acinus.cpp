@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/option_spec.hpp"
 #include "core/units.hpp"
 
 namespace lungdose::particles {
@@ -22,8 +23,7 @@ double total_volume(const std::vector<double>& inner, double length, double dept
 }  // namespace
 
 AcinarModel::AcinarModel(const AcinarOptions& o) : reference_volume_(o.reference_volume) {
-  LD_CHECK_INPUT(o.generations >= 1 && o.generations <= 20, "particles.acinus.generations = {} is outside [1, 20]",
-                 o.generations);
+  acinar_option_keys().validate(o, "acinus");
   const int g = o.generations;
   duct_length_ = o.path_length / g;
   inner_radius_.resize(g);

@@ -1,48 +1,110 @@
+// The case keys of the particle stage ([particles]; docs/MODEL_particles.md), declared once: unit,
+// valid range, documentation and member. Defaults are the ParticleOptions initialisers (options.hpp).
 #include "particles/options.hpp"
 
-#include <cmath>
 #include <string>
 #include <vector>
 
-#include "core/error.hpp"
-#include "core/units.hpp"
+#include "aerosol/options.hpp"
+#include "core/option_spec.hpp"
 
 namespace lungdose::particles {
 
-void ParticleOptions::validate() const {
-  std::vector<std::string> p;
-  // key: case-file key; v: SI value; [lo, hi] in SI; scale: SI per unit of the key.
-  auto range = [&](const char* key, double v, double lo, double hi, bool lo_open, const char* unit, double scale) {
-    if (!std::isfinite(v) || (lo_open ? !(v > lo) : !(v >= lo)) || !(v <= hi))
-      p.push_back(fmt::format("{} = {} is outside {}{}, {}] {}", key, v / scale, lo_open ? "(" : "[", lo / scale,
-                              hi / scale, unit));
-  };
-  range("particles.seeding_rate_per_s", seeding_rate, 0, 1e8, true, "1/s", 1);
-  range("particles.brownian_max_diameter_um", brownian_max_diameter, 0, 1e-4, false, "um", units::kMicrometre);
-  range("particles.euler_step_us", euler_step, 0, 1e-2, true, "us", 1e-6);
-  range("particles.max_radial_step", max_radial_step, 0, 2, true, "", 1);
-  range("particles.max_brownian_step", max_brownian_step, 0, 1, true, "", 1);
-  range("particles.flow_change_tolerance", flow_change_tolerance, 0, 1, true, "", 1);
-  range("particles.max_step_s", max_step, 0, 100, true, "s", 1);
-  range("particles.air_viscosity_Pa_s", air.viscosity, 0, 1e-3, true, "Pa s", 1);
-  range("particles.air_density_kg_per_m3", air.density, 0, 100, false, "kg/m3", 1);
-  range("particles.air_mean_free_path_um", air.mean_free_path, 0, 1e-5, false, "um", units::kMicrometre);
-  range("particles.temperature_K", air.temperature, 0, 1000, true, "K", 1);
-  range("particles.acinus.reference_volume_mm3", acinus.reference_volume, 0, 1e-5, true, "mm3", units::kCubicMillimetre);
-  range("particles.acinus.path_length_mm", acinus.path_length, 0, 0.1, true, "mm", units::kMillimetre);
-  range("particles.acinus.duct_diameter_entry_mm", acinus.duct_diameter_entry, 0, 0.01, true, "mm", units::kMillimetre);
-  range("particles.acinus.duct_diameter_end_mm", acinus.duct_diameter_end, 0, 0.01, true, "mm", units::kMillimetre);
-  range("particles.acinus.alveolus_volume_um3", acinus.alveolus_volume, 0, 1e-10, true, "um3", 1e-18);
-  if (acinus.generations < 1 || acinus.generations > 20)
-    p.push_back(fmt::format("particles.acinus.generations = {} is outside [1, 20]", acinus.generations));
-  if (max_steps_per_particle < 1) p.push_back("particles.max_steps = 0 is outside [1, 1e12]");
-  if (bifurcation_model == BifurcationModel::Table && bifurcation_table.empty() && bifurcation_table_file.empty())
-    p.push_back("particles.bifurcation_table = \"\": required when particles.bifurcation_model = \"table\" (a CSV file)");
-  if (!p.empty()) {
-    std::string msg = "invalid particle options:";
-    for (const auto& s : p) msg += "\n  " + s;
-    throw InputError(msg);
-  }
+using namespace spec;
+
+namespace {
+
+template <std::size_t N>
+std::vector<std::string> names(const char* const (&n)[N]) {
+  return {std::begin(n), std::end(n)};
 }
+
+// Acinus of Haefeli-Bleuer & Weibel 1988 and Ochs et al. 2004 (data/reference/mechanics.csv).
+Table<AcinarOptions> make_acinar_table() {
+  using O = AcinarOptions;
+  Table<O> t;
+  t.real("particles.acinus.reference_volume_mm3", unit::mm3, closed(1, 10000), &O::reference_volume,
+         "Volume of the acinus whose geometry is given below (Haefeli-Bleuer & Weibel 1988: 187)");
+  t.integer("particles.acinus.generations", 1, 20, &O::generations,
+            "Alveolated duct generations along the acinar path (Haefeli-Bleuer & Weibel 1988: 9, range 6-12)");
+  t.real("particles.acinus.path_length_mm", unit::mm, closed(0.5, 50), &O::path_length,
+         "Acinar path length, entrance to end (Haefeli-Bleuer & Weibel 1988: 8.8)");
+  t.real("particles.acinus.duct_diameter_entry_mm", unit::mm, closed(0.05, 5), &O::duct_diameter_entry,
+         "Duct lumen diameter at the acinar entrance (Haefeli-Bleuer & Weibel 1988: 0.5)");
+  t.real("particles.acinus.duct_diameter_end_mm", unit::mm, closed(0.05, 5), &O::duct_diameter_end,
+         "Duct lumen diameter at the last acinar generation (Haefeli-Bleuer & Weibel 1988: 0.27)");
+  t.real("particles.acinus.alveolus_volume_um3", unit::um3, closed(1e5, 1e8), &O::alveolus_volume,
+         "Mean alveolar volume (Ochs et al. 2004: 4.2e6)");
+  t.boolean("particles.acinus.deposition", &O::deposition, "Deposition by sedimentation and diffusion in the acinus");
+  return t;
+}
+
+Table<ParticleOptions> make_table() {
+  using O = ParticleOptions;
+  Table<O> t;
+  // --- seeding
+  t.real("particles.seeding_rate_per_s", unit::per_s, left_open(0, 1e8), &O::seeding_rate,
+         "Particles seeded per second of inhalation (the reference cases: 250,000)");
+  t.integer("particles.count", 0, 1000000000, &O::count,
+            "Particles per breath; overrides seeding_rate_per_s x inhalation time when > 0");
+  t.integer("particles.seed", 0, std::int64_t(1) << 62, &O::seed,
+            "Seed of the particle random streams (sizes, filter, entry points, Brownian motion); 0 = run.seed");
+  t.choice("particles.inlet_profile", names(kInletProfileNames), &O::inlet,
+           "Entry points over the tracheal inlet: uniform concentration in the inhaled air (flux-weighted) or uniform over the area (reference model)");
+  // --- models
+  t.choice("particles.alveolar_model", names(kAlveolarModelNames), &O::alveolar_model,
+           "Alveolar region: deposit on entering a cluster (reference model) or move with the acinar gas, deposit at a rate, exhale survivors");
+  t.choice("particles.bifurcation_model", names(kBifurcationModelNames), &O::bifurcation_model,
+           "Carinal impaction of the flow-divider bifurcation transfer: Zhang et al. 1997, Cai & Yu 1988, a tabulated surrogate (CSV), or none");
+  t.text("particles.bifurcation_table", &O::bifurcation_table_file,
+         "Impaction table for bifurcation_model = \"table\": CSV with columns stokes, angle_deg, probability on a full grid; relative to the case file");
+  t.check("particles.bifurcation_table", [](const O& o, std::vector<std::string>& p) {
+    if (o.bifurcation_model == BifurcationModel::Table && o.bifurcation_table_file.empty() && o.bifurcation_table.empty())
+      p.push_back("particles.bifurcation_table = \"\": required when particles.bifurcation_model = \"table\" (a CSV file)");
+  });
+  // --- physics
+  t.boolean("particles.gravity", &O::gravity, "Sedimentation: gravity (posture direction) with buoyancy");
+  t.boolean("particles.brownian", &O::brownian, "Brownian motion of particles up to brownian_max_diameter_um");
+  t.real("particles.brownian_max_diameter_um", unit::um, closed(0, 100), &O::brownian_max_diameter,
+         "Largest geometric diameter with Brownian motion (DESIGN 3.5: sub-micron particles)");
+  t.boolean("particles.reynolds_correction", &O::reynolds_correction, "Schiller-Naumann drag correction for Re_p > 0.1");
+  t.boolean("particles.interception", &O::interception, "Wall contact when the particle's surface touches the wall (r >= R - d/2)");
+  t.boolean("particles.deposition", &O::deposition, "false: tracer mode, nothing deposits (walls reflect), for checks");
+  // The carrier gas (the aerosol stage's too: config/ copies it there).
+  t.include(aerosol::air_option_keys(), &O::air);
+  t.include(acinar_option_keys(), &O::acinus);
+  // --- integration
+  t.choice("particles.integrator", names(kIntegratorNames), &O::integrator,
+           "Time integrator: exact exponential update (stable for any step) or forward Euler (reference, small steps)");
+  t.real("particles.euler_step_us", unit::us, closed(1e-3, 1e4), &O::euler_step,
+         "Fixed step of the forward Euler reference (stable below 2 tau; tau = 3.6 us at 1 um)");
+  t.real("particles.max_radial_step", unit::none, closed(0.01, 2), &O::max_radial_step,
+         "Largest transverse displacement per step, as a fraction of the airway radius");
+  t.real("particles.max_brownian_step", unit::none, closed(0.001, 1), &O::max_brownian_step,
+         "Largest Brownian rms displacement per step, as a fraction of the airway radius");
+  t.real("particles.flow_change_tolerance", unit::none, closed(0.001, 1), &O::flow_change_tolerance,
+         "Largest change of the tracheal flow within one step, as a fraction of its peak");
+  t.real("particles.max_step_s", unit::s, closed(1e-6, 100), &O::max_step, "Largest time step");
+  t.integer("particles.max_steps", 1, 1000000000000, &O::max_steps_per_particle,
+            "Safety cap on steps per particle (a particle exceeding it is left airborne and counted)");
+  // --- output
+  t.integer("particles.trajectory_count", 0, 100000, &O::trajectory_count,
+            "Particles (evenly spaced ids) whose trajectories are recorded for movies; 0 = none");
+  return t;
+}
+
+}  // namespace
+
+const Table<AcinarOptions>& acinar_option_keys() {
+  static const Table<AcinarOptions> table = make_acinar_table();
+  return table;
+}
+
+const Table<ParticleOptions>& option_keys() {
+  static const Table<ParticleOptions> table = make_table();
+  return table;
+}
+
+void ParticleOptions::validate() const { option_keys().validate(*this, "particle"); }
 
 }  // namespace lungdose::particles

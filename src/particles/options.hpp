@@ -1,13 +1,19 @@
 #pragma once
-/// Options of the particle stage (case file section [particles]). SI units; case-file keys, defaults
-/// and valid ranges in src/config/schema_particles.cpp (the defaults below equal the schema's).
-/// Each field says what it controls and its unit. validate() checks the whole struct before any
-/// numerics run and names every bad field.
+/// Options of the particle stage (case file section [particles]). SI units. Each field's initialiser
+/// is the default of its case key and says what it controls and its unit; the keys (unit, range,
+/// doc) are declared once, in options.cpp (option_keys()). validate() checks the whole struct against
+/// them before any numerics run and names every bad field.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "aerosol/slip.hpp"
+#include "core/units.hpp"
+
+namespace lungdose::spec {
+template <class O>
+class Table;
+}  // namespace lungdose::spec
 
 namespace lungdose::particles {
 
@@ -43,18 +49,26 @@ struct ImpactionTable {
   std::vector<double> angle;         ///< grid of branching angles [rad], increasing, in [0, pi/2]
   std::vector<double> probability;   ///< probability[i * angle.size() + j] in [0, 1]
   bool empty() const { return stokes.empty(); }
+  bool operator==(const ImpactionTable&) const = default;
 };
+
+/// Case-file spelling of the enums (in the order of their values).
+inline constexpr const char* kAlveolarModelNames[] = {"deposit_on_entry", "acinar_transport"};
+inline constexpr const char* kBifurcationModelNames[] = {"zhang1997", "cai_yu1988", "table", "none"};
+inline constexpr const char* kIntegratorNames[] = {"exponential", "forward_euler"};
+inline constexpr const char* kInletProfileNames[] = {"flux_weighted", "uniform_area"};
 
 /// Alveolated-duct geometry of one acinus (Haefeli-Bleuer & Weibel 1988, Anat Rec 220:401; mechanics.csv)
 /// and of the alveoli (Ochs et al. 2004). It is scaled isotropically to each cluster's volume over time.
 struct AcinarOptions {
-  double reference_volume = 187e-9;      ///< acinus volume of the geometry below [m^3] (187 mm^3)
+  double reference_volume = 187 * units::kCubicMillimetre;  ///< acinus volume of the geometry below [m^3]
   int generations = 9;                   ///< alveolated duct generations along the path [-], 1..20
-  double path_length = 8.8e-3;           ///< entrance-to-end path length [m] (8.8 mm)
-  double duct_diameter_entry = 0.5e-3;   ///< inner (lumen) duct diameter at the entrance [m]
-  double duct_diameter_end = 0.27e-3;    ///< inner duct diameter at the last generation [m]
-  double alveolus_volume = 4.2e-12;      ///< mean alveolar volume [m^3] (4.2e6 um^3, Ochs et al. 2004)
+  double path_length = 8.8 * units::kMillimetre;            ///< entrance-to-end path length [m]
+  double duct_diameter_entry = 0.5 * units::kMillimetre;    ///< inner (lumen) duct diameter at the entrance [m]
+  double duct_diameter_end = 0.27 * units::kMillimetre;     ///< inner duct diameter at the last generation [m]
+  double alveolus_volume = 4.2e6 * units::kCubicMicrometre;  ///< mean alveolar volume [m^3] (Ochs et al. 2004)
   bool deposition = true;                ///< deposit by sedimentation and diffusion in the acinus
+  bool operator==(const AcinarOptions&) const = default;
 };
 
 struct ParticleOptions {
@@ -75,14 +89,14 @@ struct ParticleOptions {
   // Physics switches
   bool gravity = true;                 ///< sedimentation (gravity and buoyancy)
   bool brownian = true;                ///< Brownian motion for particles with d <= brownian_max_diameter
-  double brownian_max_diameter = 1e-6; ///< largest geometric diameter with Brownian motion [m], >= 0
+  double brownian_max_diameter = 1 * units::kMicrometre;  ///< largest geometric diameter with Brownian motion [m], >= 0
   bool reynolds_correction = true;     ///< Schiller-Naumann drag for Re_p > 0.1
   bool interception = true;            ///< wall contact at r >= R - d/2 (else at r >= R)
   bool deposition = true;              ///< false: tracer mode, no deposition anywhere (walls reflect)
 
   // Integration
   Integrator integrator = Integrator::Exponential;
-  double euler_step = 1e-6;            ///< fixed step of the forward Euler reference [s], > 0
+  double euler_step = 1 * units::kMicrosecond;  ///< fixed step of the forward Euler reference [s], > 0
   double max_radial_step = 0.5;        ///< largest transverse displacement per step, fraction of the radius [-], (0, 2]
   double max_brownian_step = 0.1;      ///< largest Brownian rms displacement per step, fraction of the radius [-], (0, 1]
   double flow_change_tolerance = 0.05; ///< largest change of the tracheal flow within one step, fraction of its peak [-], (0, 1]
@@ -94,6 +108,12 @@ struct ParticleOptions {
 
   /// Throws InputError naming every invalid field, its value, the valid range and unit.
   void validate() const;
+  bool operator==(const ParticleOptions&) const = default;
 };
+
+/// The case keys of this stage, declared once (options.cpp).
+const spec::Table<ParticleOptions>& option_keys();
+/// The particles.acinus.* keys (part of option_keys()).
+const spec::Table<AcinarOptions>& acinar_option_keys();
 
 }  // namespace lungdose::particles

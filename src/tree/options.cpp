@@ -1,54 +1,104 @@
+// The case keys of the airway tree stage ([tree]), declared once: unit, valid range, documentation
+// and member. Defaults are the TreeOptions initialisers (options.hpp, which cites their sources).
 #include "tree/options.hpp"
 
 #include <fmt/format.h>
 
-#include <cmath>
 #include <string>
 #include <vector>
 
-#include "core/error.hpp"
-#include "core/units.hpp"
+#include "core/option_spec.hpp"
 #include "geometry/lobe.hpp"
 
 namespace lungdose::tree {
 
-void TreeOptions::validate() const {
-  using namespace lungdose::units;
-  std::vector<std::string> problems;
-  // Check a value (given in SI) against [lo, hi] stated in the key's unit.
-  auto check = [&](const char* key, double si, double factor, double lo, double hi, const char* unit) {
-    const double v = si / factor;
-    if (!std::isfinite(v) || v < lo || v > hi)
-      problems.push_back(fmt::format("tree.{} = {:g} is outside [{:g}, {:g}] {}", key, v, lo, hi, unit));
-  };
-  check("cluster_volume_mm3", cluster_volume, kCubicMillimetre, 20, 20000, "mm3");
-  check("branch_fraction", branch_fraction, 1, 0.1, 0.9, "");
-  check("length_limit_mm", length_limit, kMillimetre, 0.1, 10, "mm");
-  check("angle_limit_deg", angle_limit, kDegree, 10, 90, "deg");
-  check("diameter_ratio", diameter_ratio, 1, 1.01, 2, "");
-  check("terminal_diameter_mm", terminal_diameter, kMillimetre, 0.2, 2, "mm");
-  check("trachea_diameter_mm", trachea_diameter, kMillimetre, 8, 30, "mm");
-  check("trachea_length_mm", trachea_length, kMillimetre, 50, 200, "mm");
-  check("right_main_diameter_mm", right_main_diameter, kMillimetre, 6, 25, "mm");
-  check("right_main_length_mm", right_main_length, kMillimetre, 5, 80, "mm");
-  check("right_main_angle_deg", right_main_angle, kDegree, 0, 80, "deg");
-  check("left_main_diameter_mm", left_main_diameter, kMillimetre, 6, 25, "mm");
-  check("left_main_length_mm", left_main_length, kMillimetre, 5, 100, "mm");
-  check("left_main_angle_deg", left_main_angle, kDegree, 0, 80, "deg");
-  check("central_airways_unit_mm", central_airways_unit, kMillimetre, 1e-3, 1e4, "mm");
-  for (int l = 0; l < 5; ++l)
-    if (segments[l] < 1 || segments[l] > 8)
-      problems.push_back(fmt::format("tree.segments_{} = {} is outside [1, 8]", geometry::kLobeNames[l], segments[l]));
-  if (right_main_diameter > trachea_diameter || left_main_diameter > trachea_diameter)
-    problems.push_back(fmt::format(
-        "tree.right_main_diameter_mm = {:g} / tree.left_main_diameter_mm = {:g}: a main bronchus may not be wider "
-        "than the trachea (tree.trachea_diameter_mm = {:g})",
-        right_main_diameter / kMillimetre, left_main_diameter / kMillimetre, trachea_diameter / kMillimetre));
-  if (!problems.empty()) {
-    std::string msg = "invalid tree options:";
-    for (const auto& p : problems) msg += "\n  " + p;
-    throw InputError(msg);
-  }
+using namespace spec;
+using O = TreeOptions;
+
+namespace {
+
+template <std::size_t N>
+std::vector<std::string> names(const char* const (&n)[N]) {
+  return {std::begin(n), std::end(n)};
 }
+
+Table<O> make_table() {
+  Table<O> t;
+  // --- seeds and clusters ---
+  t.real("tree.cluster_volume_mm3", unit::mm3, closed(20, 20000), &O::cluster_volume,
+         "Target alveolar cluster volume; sets the number of seed points per lobe, lobe gas volume "
+         "/ this (Haefeli-Bleuer & Weibel 1988: mean acinus 187 mm3)");
+  // --- space-filling growth ---
+  t.real("tree.branch_fraction", unit::none, closed(0.1, 0.9), &O::branch_fraction,
+         "Fraction of the distance to its seed half's centre of mass a new branch grows (Tawhai et "
+         "al. 2000, 2004; Bordas et al. 2015: 0.4)");
+  t.real("tree.length_limit_mm", unit::mm, closed(0.1, 10), &O::length_limit,
+         "A grown branch shorter than this becomes terminal (Tawhai 2000/2004: 1.2-2 mm; 1.2 mm as "
+         "in Chaste's AirwayGenerator)");
+  t.real("tree.angle_limit_deg", unit::deg, closed(10, 90), &O::angle_limit,
+         "Largest angle between a grown branch and its parent; wider branches are rotated back onto "
+         "it (Tawhai 2000/2004: 60 deg)");
+  // --- diameters ---
+  t.choice("tree.diameter_order", names(kDiameterOrderNames), &O::diameter_order,
+           "Order of the grown airways' diameter law D = D_root * ratio^(order - order_root) "
+           "(Horsfield et al. 1971; Tawhai 2004)");
+  t.choice("tree.diameter_law", names(kDiameterLawNames), &O::diameter_law,
+           "terminal_anchored: per grown subtree the ratio that takes its central airway's diameter "
+           "to tree.terminal_diameter_mm at order 1; fixed_ratio: tree.diameter_ratio everywhere");
+  t.real("tree.diameter_ratio", unit::none, closed(1.01, 2), &O::diameter_ratio,
+         "Diameter ratio between successive orders for diameter_law = fixed_ratio (Horsfield et al. "
+         "1971: ~1.15 by Horsfield order, ~1.4 by Strahler order)");
+  t.real("tree.terminal_diameter_mm", unit::mm, closed(0.2, 2), &O::terminal_diameter,
+         "Terminal bronchiole diameter for diameter_law = terminal_anchored (middle of the 0.4-0.6 "
+         "mm range of DESIGN 3.2; Weibel 1963 model A generation 16: 0.60 mm)");
+  // --- central airway template ---
+  t.real("tree.trachea_diameter_mm", unit::mm, closed(8, 30), &O::trachea_diameter,
+         "Trachea diameter of the central airway template (Weibel 1963 model A: 18 mm)");
+  t.real("tree.trachea_length_mm", unit::mm, closed(50, 200), &O::trachea_length,
+         "Trachea length of the template, above the carina (Weibel 1963 model A: 120 mm)");
+  t.real("tree.right_main_diameter_mm", unit::mm, closed(6, 25), &O::right_main_diameter,
+         "Right main bronchus diameter of the template (DESIGN 3.2; adult 14-15 mm)");
+  t.real("tree.right_main_length_mm", unit::mm, closed(5, 80), &O::right_main_length,
+         "Target right main bronchus length for placing the carina (adult 20-25 mm); the bronchus ends at the right hilum");
+  t.real("tree.right_main_angle_deg", unit::deg, closed(0, 80), &O::right_main_angle,
+         "Target angle of the right main bronchus to the tracheal axis for placing the carina (adult 20-25 deg)");
+  t.real("tree.left_main_diameter_mm", unit::mm, closed(6, 25), &O::left_main_diameter,
+         "Left main bronchus diameter of the template (DESIGN 3.2; adult 12-13 mm)");
+  t.real("tree.left_main_length_mm", unit::mm, closed(5, 100), &O::left_main_length,
+         "Target left main bronchus length for placing the carina (adult 45-50 mm); the bronchus ends at the left hilum");
+  t.real("tree.left_main_angle_deg", unit::deg, closed(0, 80), &O::left_main_angle,
+         "Target angle of the left main bronchus to the tracheal axis for placing the carina (adult 40-45 deg)");
+  for (int l = 0; l < geometry::kLobeCount; ++l) {
+    const std::string lobe(geometry::kLobeNames[l]);
+    t.integer("tree.segments_" + lobe, 1, 8, [l](auto& o) -> auto& { return o.segments[l]; },
+              "Segmental bronchi of the " + lobe + " in the template (Boyden 1955 bronchopulmonary segments)");
+  }
+  // --- imported central airways ---
+  t.text("tree.central_airways", &O::central_airways,
+         "Optional central airway centrelines with radii (.json as in docs/tree_import.md, or .vtp/.vtu lines "
+         "with a \"radius\" array); empty: fit the template; relative to the case file");
+  t.real("tree.central_airways_unit_mm", unit::mm, closed(1e-3, 1e4), &O::central_airways_unit,
+         "Length of one coordinate unit of tree.central_airways (1: millimetres, 1000: metres); a "
+         "JSON file's own length_unit wins");
+
+  t.check("tree.right_main_diameter_mm", [](const O& o, std::vector<std::string>& p) {
+    if (o.right_main_diameter > o.trachea_diameter || o.left_main_diameter > o.trachea_diameter)
+      p.push_back(fmt::format(
+          "tree.right_main_diameter_mm = {:g} / tree.left_main_diameter_mm = {:g}: a main bronchus may not be wider "
+          "than the trachea (tree.trachea_diameter_mm = {:g})",
+          o.right_main_diameter / units::kMillimetre, o.left_main_diameter / units::kMillimetre,
+          o.trachea_diameter / units::kMillimetre));
+  });
+  return t;
+}
+
+}  // namespace
+
+const Table<O>& option_keys() {
+  static const Table<O> table = make_table();
+  return table;
+}
+
+void TreeOptions::validate() const { option_keys().validate(*this, "tree"); }
 
 }  // namespace lungdose::tree

@@ -1,7 +1,7 @@
 #pragma once
-/// Options of the airway tree stage (case file section [tree]). SI units; defaults in
-/// src/config/schema_tree.cpp (the single source of truth; the values here are the same and cite the
-/// same sources). `validate()` checks the whole struct before any numerics run.
+/// Options of the airway tree stage (case file section [tree]). SI units. Each field's initialiser is
+/// the default of its case key; the keys (unit, range, doc) are declared once, in options.cpp
+/// (option_keys()). `validate()` checks the whole struct against them before any numerics run.
 ///
 /// Sources of the defaults:
 ///  - cluster volume 187 mm^3: mean acinus volume, Haefeli-Bleuer & Weibel (1988), Anat Rec 220:401.
@@ -21,6 +21,13 @@
 #include <array>
 #include <string>
 
+#include "core/units.hpp"
+
+namespace lungdose::spec {
+template <class O>
+class Table;
+}  // namespace lungdose::spec
+
 namespace lungdose::tree {
 
 /// Which order the diameter law D(o) = D_root * ratio^(o - o_root) uses.
@@ -35,17 +42,17 @@ struct TreeOptions {
   // --- seeds and clusters ---------------------------------------------------------------------
   /// Target alveolar cluster (acinus) volume [m^3], in [20e-9, 20e-6]. Seeds per lobe =
   /// round(lobe gas volume / cluster_volume), at least 1.
-  double cluster_volume = 187e-9;
+  double cluster_volume = 187 * units::kCubicMillimetre;
 
   // --- space-filling growth (Tawhai 2000/2004) ----------------------------------------------------
   /// A daughter grows from the parent's end toward its half's centre of mass by this fraction of the
   /// distance [-], in [0.1, 0.9].
   double branch_fraction = 0.4;
   /// A grown branch shorter than this becomes terminal [m], in [0.1e-3, 10e-3].
-  double length_limit = 1.2e-3;
+  double length_limit = 1.2 * units::kMillimetre;
   /// Largest angle between a daughter and its parent's direction [rad], in [10, 90] deg; a daughter
   /// pointing further away is rotated back onto the limit in its branching plane.
-  double angle_limit = 60.0 * 3.14159265358979323846 / 180.0;
+  double angle_limit = 60 * units::kDegree;
 
   // --- diameters of grown airways -----------------------------------------------------------------
   DiameterOrder diameter_order = DiameterOrder::Horsfield;
@@ -56,17 +63,17 @@ struct TreeOptions {
   /// Terminal bronchiole diameter for DiameterLaw::TerminalAnchored [m], in [0.2, 2] mm. Default 0.55 mm:
   /// the middle of the 0.4-0.6 mm terminal bronchiole range of DESIGN 3.2 (Weibel 1963 model A,
   /// generation 16: 0.60 mm at 3/4 TLC).
-  double terminal_diameter = 0.55e-3;
+  double terminal_diameter = 0.55 * units::kMillimetre;
 
   // --- central airway template (DESIGN 3.2) --------------------------------------------------------
-  double trachea_diameter = 18e-3;     ///< [m], in [8, 30] mm
-  double trachea_length = 120e-3;      ///< [m], in [50, 200] mm
-  double right_main_diameter = 14e-3;  ///< [m], in [6, 25] mm
-  double right_main_length = 25e-3;    ///< [m], in [5, 80] mm (template target; the bronchus ends at the hilum)
-  double right_main_angle = 25.0 * 3.14159265358979323846 / 180.0;  ///< to the tracheal axis [rad], in [0, 80] deg
-  double left_main_diameter = 12e-3;                                ///< [m], in [6, 25] mm
-  double left_main_length = 48e-3;                                  ///< [m], in [5, 100] mm (template target)
-  double left_main_angle = 45.0 * 3.14159265358979323846 / 180.0;   ///< to the tracheal axis [rad], in [0, 80] deg
+  double trachea_diameter = 18 * units::kMillimetre;     ///< [m], in [8, 30] mm
+  double trachea_length = 120 * units::kMillimetre;     ///< [m], in [50, 200] mm
+  double right_main_diameter = 14 * units::kMillimetre;  ///< [m], in [6, 25] mm
+  double right_main_length = 25 * units::kMillimetre;    ///< [m], in [5, 80] mm (template target; the bronchus ends at the hilum)
+  double right_main_angle = 25 * units::kDegree;  ///< to the tracheal axis [rad], in [0, 80] deg
+  double left_main_diameter = 12 * units::kMillimetre;  ///< [m], in [6, 25] mm
+  double left_main_length = 48 * units::kMillimetre;    ///< [m], in [5, 100] mm (template target)
+  double left_main_angle = 45 * units::kDegree;   ///< to the tracheal axis [rad], in [0, 80] deg
   /// Number of segmental bronchi per lobe (RUL..LLL), each in [1, 8].
   std::array<int, 5> segments{3, 2, 5, 4, 4};
 
@@ -76,12 +83,20 @@ struct TreeOptions {
   std::string central_airways;
   /// Length of one coordinate unit of the centreline file [m] (1e-3: millimetres), in [1e-6, 10].
   /// A JSON file's own "length_unit" takes precedence.
-  double central_airways_unit = 1e-3;
+  double central_airways_unit = 1 * units::kMillimetre;
   /// Directory a relative `central_airways` path resolves against (set by the case loader).
   std::string case_dir;
 
   /// Throws InputError listing every invalid field as "tree.<key> = <value in key unit>: <reason>".
   void validate() const;
+  bool operator==(const TreeOptions&) const = default;
 };
+
+/// The case keys of this stage, declared once (options.cpp).
+const spec::Table<TreeOptions>& option_keys();
+
+/// Case-file spelling of the enums (in the order of their values).
+inline constexpr const char* kDiameterOrderNames[] = {"horsfield", "strahler"};
+inline constexpr const char* kDiameterLawNames[] = {"terminal_anchored", "fixed_ratio"};
 
 }  // namespace lungdose::tree

@@ -323,8 +323,8 @@ TEST(AnalysisOptions, ValidateNamesFieldValueAndRange) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find("analysis.spect_fwhm = -0.001 m is outside [0, 0.05] m"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("analysis.size_bins = 1 is outside [4, 200]"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("analysis.spect_fwhm_mm = -1: outside the valid range ([0, 50], mm)"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("analysis.size_bins = 1: outside the valid range ([4, 200])"), std::string::npos) << msg;
   }
 }
 

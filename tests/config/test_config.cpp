@@ -126,7 +126,7 @@ TEST(Config, KeyNamesEndInTheirUnitAndSiNamesAreUnique) {
   std::set<std::string> si;
   for (const auto& k : case_schema().keys) {
     if (!k.unit.suffix.empty()) {
-      const std::string end = "_" + std::string(k.unit.suffix);
+      const std::string end = fmt::format("_{}", k.unit.suffix);
       EXPECT_TRUE(k.name.size() > end.size() && k.name.compare(k.name.size() - end.size(), end.size(), end) == 0)
           << k.name << " should end in " << end;
     }
@@ -192,11 +192,54 @@ TEST(Config, EmptyCaseEqualsTheDefaultConstructedOptionsOfEveryStage) {
   // A stage built in C++ with default options runs the same case as an empty case file.
   const CaseConfig c = load_case_text("", "empty.toml");
   EXPECT_EQ(c.run, RunOptions{});
+  EXPECT_EQ(c.subject, lungdose::geometry::SubjectOptions{});
+  EXPECT_EQ(c.tree, lungdose::tree::TreeOptions{});
   EXPECT_EQ(c.flow, lungdose::flow::FlowOptions{});
+  EXPECT_EQ(c.aerosol, lungdose::aerosol::AerosolOptions{});
+  EXPECT_EQ(c.particles, lungdose::particles::ParticleOptions{});
+  EXPECT_EQ(c.analysis, lungdose::analysis::AnalysisOptions{});
+  // particles.air_* set the carrier gas of both stages that use it.
+  const CaseConfig d = load_case_text("", "case.toml", {"particles.temperature_K=300"});
+  EXPECT_EQ(d.aerosol.air, d.particles.air);
+  EXPECT_EQ(d.aerosol.air.temperature, 300);
 }
 
 TEST(Config, DefaultOptionsOfEveryStageAreValid) {
+  EXPECT_NO_THROW(lungdose::geometry::SubjectOptions{}.validate());
+  EXPECT_NO_THROW(lungdose::tree::TreeOptions{}.validate());
   EXPECT_NO_THROW(lungdose::flow::FlowOptions{}.validate());
+  EXPECT_NO_THROW(lungdose::aerosol::AerosolOptions{}.validate());
+  EXPECT_NO_THROW(lungdose::particles::ParticleOptions{}.validate());
+  EXPECT_NO_THROW(lungdose::analysis::AnalysisOptions{}.validate());
+}
+
+TEST(Config, ValidateOfAStageUsesTheRangesOfItsKeys) {
+  // The same range guards a value from the case file and one set in C++: the published ones
+  // (docs/config.md), e.g. particles.temperature_K in [200, 400] K.
+  lungdose::particles::ParticleOptions p;
+  p.air.temperature = 500;
+  try {
+    p.validate();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("particles.temperature_K = 500: outside the valid range ([200, 400], K)"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_NE(error_of("", {"particles.temperature_K=500"}).find("particles.temperature_K = 500: outside the valid range ([200, 400], K)"),
+            std::string::npos);
+  lungdose::flow::FlowOptions f;
+  f.mechanics.tissue_damping = 600 * lungdose::units::kCmH2OSecondPerLitre;
+  EXPECT_THROW(f.validate(), InputError);
+  lungdose::aerosol::AerosolOptions a;
+  a.air.viscosity = 1e-7;
+  EXPECT_THROW(a.validate(), InputError);
+}
+
+TEST(Config, IntegerRangesAreExact) {
+  // 2^62 + 1 rounds to 2^62 as a double; the integer range still rejects it.
+  EXPECT_NO_THROW(load_case_text("", "case.toml", {"run.seed=4611686018427387904"}));
+  EXPECT_NE(error_of("", {"run.seed=4611686018427387905"}).find("run.seed = 4611686018427387905: outside the valid range"),
+            std::string::npos);
 }
 
 TEST(Config, DocsConfigMdIsUpToDate) {

@@ -46,16 +46,8 @@ std::map<std::string, double> yamada_supine_mean_pct() {
   return out;
 }
 
-/// The defaults of the case schema (subject.synthetic.*): 1.75 m, 3.5 L, 2 mm, Yamada 2020 targets.
-SyntheticOptions default_options() {
-  static const auto ref = yamada_supine_mean_pct();
-  SyntheticOptions o;
-  o.height = 1.75;
-  o.gas_volume = 3.5e-3;
-  o.voxel_size = 2e-3;
-  for (int l = 0; l < kLobeCount; ++l) o.lobe_fraction_target[l] = ref.at(std::string(kLobeNames[l])) / 100;
-  return o;
-}
+/// The defaults of the case keys subject.synthetic.*: 1.75 m, 3.5 L, 2 mm, Yamada 2020 targets.
+SyntheticOptions default_options() { return SyntheticOptions{}; }
 
 /// The default image, built once for the tests that only read it.
 const LabelImage& default_image() {
@@ -302,6 +294,14 @@ TEST(SyntheticSubject, HeartNotchIndentsLeftLungAnteromedially) {
   EXPECT_LT(double(n[1]), 0.6 * double(n[0])) << "right " << n[0] << ", left " << n[1];
 }
 
+TEST(SyntheticSubject, DefaultLobarTargetsAreTheYamada2020SupineMeans) {
+  // The defaults of subject.synthetic.fraction_*_pct (SyntheticOptions{}) are the published means.
+  const auto ref = yamada_supine_mean_pct();
+  const SyntheticOptions o;
+  for (int l = 0; l < kLobeCount; ++l)
+    EXPECT_NEAR(o.lobe_fraction_target[l], ref.at(std::string(kLobeNames[l])) / 100, 1e-12) << kLobeNames[l];
+}
+
 TEST(SyntheticSubject, SizeFollowsGasVolume) {
   auto o = default_options();
   o.voxel_size = 3e-3;
@@ -414,8 +414,8 @@ TEST(SyntheticSubject, InvalidOptionsThrowInputErrorNamingTheField) {
   }
   {
     auto o = base;  // valid voxel edge, but too coarse for a small lung
-    o.gas_volume = 0.6e-3;
-    o.voxel_size = 6e-3;
+    o.gas_volume = 1.0e-3;
+    o.voxel_size = 8e-3;
     expect_input_error(o, "voxel_size_mm");
   }
   {
@@ -439,7 +439,7 @@ TEST(SyntheticSubject, InvalidOptionsThrowInputErrorNamingTheField) {
     expect_input_error(o, "right lung share");
   }
   {
-    SyntheticOptions zero;  // the struct's zero defaults are not a valid subject
+    const SyntheticOptions zero{0, 0, 0, {}};  // all zero is not a valid subject
     EXPECT_THROW((void)make_synthetic_lungs(zero), InputError);
   }
 }

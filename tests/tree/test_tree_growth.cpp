@@ -167,9 +167,9 @@ TEST(TreeOptionsValidate, EveryBadFieldIsNamedWithItsRangeAndUnit) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("tree.cluster_volume_mm3 = 5 is outside [20, 20000] mm3"), std::string::npos) << m;
+    EXPECT_NE(m.find("tree.cluster_volume_mm3 = 5: outside the valid range ([20, 20000], mm3)"), std::string::npos) << m;
     EXPECT_NE(m.find("tree.branch_fraction = 1.5"), std::string::npos) << m;
-    EXPECT_NE(m.find("tree.angle_limit_deg = 120 is outside [10, 90] deg"), std::string::npos) << m;
+    EXPECT_NE(m.find("tree.angle_limit_deg = 120: outside the valid range ([10, 90], deg)"), std::string::npos) << m;
     EXPECT_NE(m.find("tree.segments_LLL = 0"), std::string::npos) << m;
   }
   // build_tree validates before any numerics.

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "geometry/lobe.hpp"
 
 namespace lungdose::analysis {
 
@@ -78,27 +79,13 @@ ComparisonMetrics compare(std::vector<ComparisonPoint> points) {
 }
 
 const std::vector<std::string>& region_names() {
-  static const std::vector<std::string> names = {"RUL",
-                                                 "RML",
-                                                 "RLL",
-                                                 "LUL",
-                                                 "LLL",
-                                                 "extralobar",
-                                                 "right",
-                                                 "left",
-                                                 "midline",
-                                                 "conducting",
-                                                 "alveolar",
-                                                 "central_right",
-                                                 "peripheral_right",
-                                                 "central_left",
-                                                 "peripheral_left",
-                                                 "cadf",
-                                                 "mouth_throat",
-                                                 "lungs",
-                                                 "exhaled",
-                                                 "airborne",
-                                                 "deposited"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n(geometry::kLobeNames.begin(), geometry::kLobeNames.end());
+    for (const char* r : {"extralobar", "right", "left", "midline", "conducting", "alveolar", "central_right", "peripheral_right",
+                          "central_left", "peripheral_left", "cadf", "mouth_throat", "lungs", "exhaled", "airborne", "deposited"})
+      n.emplace_back(r);
+    return n;
+  }();
   return names;
 }
 

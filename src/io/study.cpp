@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include "core/error.hpp"
 #include "core/mpi.hpp"
 #include "core/timer.hpp"
+#include "geometry/lobe.hpp"
 #include "io/pipeline.hpp"
 #include "io/reference_csv.hpp"
 #include "io/report.hpp"
@@ -69,7 +71,12 @@ struct CaseRow {
   nlohmann::json summary;
 };
 
-const char* kLobes[] = {"RUL", "RML", "RLL", "LUL", "LLL"};
+/// The lobe names (geometry::kLobeNames) as strings for JSON paths.
+const std::array<std::string, geometry::kLobeCount> kLobes = [] {
+  std::array<std::string, geometry::kLobeCount> a;
+  for (int l = 0; l < geometry::kLobeCount; ++l) a[std::size_t(l)] = std::string(geometry::kLobeNames[std::size_t(l)]);
+  return a;
+}();
 
 void put(std::string& s, double v) {
   s.push_back(',');
@@ -79,7 +86,7 @@ void put(std::string& s, double v) {
 std::string summary_csv(const std::vector<CaseRow>& rows) {
   std::string s = "case,subject,aerosol,breathing";
   s += ",mmad_um,gsd,tidal_volume_mL,particles,mouth_throat,airways,alveolar,exhaled,airborne,deposited,cadf";
-  for (const char* l : kLobes) s += fmt::format(",{}_deposition,{}_volume", l, l);
+  for (const std::string& l : kLobes) s += fmt::format(",{}_deposition,{}_volume", l, l);
   s += ",right,left,midline,central_right,peripheral_right,c_to_p_right,nc_to_p_right,central_left,peripheral_left,"
        "c_to_p_left,nc_to_p_left,region_normalised,rest_normalised,total_time_s\n";
   for (const auto& r : rows) {
@@ -95,13 +102,13 @@ std::string summary_csv(const std::vector<CaseRow>& rows) {
     put(s, num(j, {"deposition", "cadf"}));
     const double total_v = [&] {
       double t = 0;
-      for (const char* l : kLobes) t += num(j, {"subject", "lobes", l, "gas_volume_mL"});
+      for (const std::string& l : kLobes) t += num(j, {"subject", "lobes", l.c_str(), "gas_volume_mL"});
       return t;
     }();
-    for (const char* l : kLobes)
+    for (const std::string& l : kLobes)
     {
-      put(s, num(j, {"deposition", "lobes", l}));
-      put(s, num(j, {"subject", "lobes", l, "gas_volume_mL"}) / total_v);
+      put(s, num(j, {"deposition", "lobes", l.c_str()}));
+      put(s, num(j, {"subject", "lobes", l.c_str(), "gas_volume_mL"}) / total_v);
     }
     put(s, num(j, {"deposition", "lungs", "right"}));
     put(s, num(j, {"deposition", "lungs", "left"}));
@@ -366,10 +373,10 @@ nlohmann::json run_study(const Study& study, const StudyRunInfo& info) {
     for (const char* k : {"mouth_throat", "airways", "alveolar", "exhaled", "airborne"}) r[k] = j["mass_balance"][k];
     r["cadf"] = j["deposition"]["cadf"];
     double tv = 0;
-    for (const char* l : kLobes) tv += num(j, {"subject", "lobes", l, "gas_volume_mL"});
-    for (const char* l : kLobes) {
+    for (const std::string& l : kLobes) tv += num(j, {"subject", "lobes", l.c_str(), "gas_volume_mL"});
+    for (const std::string& l : kLobes) {
       r["lobes"][l] = j["deposition"]["lobes"][l];
-      r["volume"][l] = num(j, {"subject", "lobes", l, "gas_volume_mL"}) / tv;
+      r["volume"][l] = num(j, {"subject", "lobes", l.c_str(), "gas_volume_mL"}) / tv;
     }
     r["cp"] = j["deposition"]["central_peripheral"];
     page["cases"].push_back(r);

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "aerosol/options.hpp"
+#include "core/soa_record.hpp"
 
 namespace lungdose::aerosol {
 
@@ -48,6 +49,14 @@ struct InhaledParticles {
   /// Number of particles removed by the mouth-throat filter.
   std::size_t mouth_throat_count() const;
 };
+
+/// The record of one inhaled particle: every per-particle array of InhaledParticles (a slice of the
+/// set copies these; track.cpp counts their bytes).
+using InhaledRecord = SoaRecord<&InhaledParticles::aerodynamic_diameter, &InhaledParticles::diameter, &InhaledParticles::mass,
+                                &InhaledParticles::seed_time, &InhaledParticles::mouth_throat>;
+static_assert(sizeof(InhaledParticles) ==
+                  InhaledRecord::field_count * sizeof(std::vector<char>) + sizeof(double) + sizeof(std::uint64_t),
+              "every per-particle array of InhaledParticles must be listed in InhaledRecord");
 
 /// Number of particles seeded in a breath: `count` if > 0, else round(rate x inhalation time).
 std::size_t seeded_count(double seeding_rate, const BreathForFilter& breath, std::size_t count = 0);

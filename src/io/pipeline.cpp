@@ -59,12 +59,9 @@ std::vector<aerosol::BreathForFilter> breaths_of(const flow::FlowOptions& opts) 
 /// Particles [begin, end) of a set, keeping their global ids.
 aerosol::InhaledParticles slice(const aerosol::InhaledParticles& all, std::uint64_t begin, std::uint64_t end) {
   aerosol::InhaledParticles s;
-  auto cut = [&](const auto& v, auto& w) { w.assign(v.begin() + std::ptrdiff_t(begin), v.begin() + std::ptrdiff_t(end)); };
-  cut(all.aerodynamic_diameter, s.aerodynamic_diameter);
-  cut(all.diameter, s.diameter);
-  cut(all.mass, s.mass);
-  cut(all.seed_time, s.seed_time);
-  cut(all.mouth_throat, s.mouth_throat);
+  aerosol::InhaledRecord::for_each_pair(s, all, [&](auto& w, const auto& v) {
+    w.assign(v.begin() + std::ptrdiff_t(begin), v.begin() + std::ptrdiff_t(end));
+  });
   s.density = all.density;
   s.first_id = all.first_id + begin;
   return s;
@@ -73,31 +70,27 @@ aerosol::InhaledParticles slice(const aerosol::InhaledParticles& all, std::uint6
 /// Outcomes of a slice of particles [begin, end) serialised for gathering across ranks.
 std::vector<char> pack(const particles::Outcomes& o) {
   std::vector<char> buf;
-  auto put = [&buf](const auto& v) {
+  buf.reserve(o.size() * particles::OutcomeRecord::item_bytes);
+  particles::OutcomeRecord::for_each(o, [&buf](const auto& v) {
     const char* p = reinterpret_cast<const char*>(v.data());
     buf.insert(buf.end(), p, p + v.size() * sizeof(v[0]));
-  };
-  put(o.fate); put(o.diameter); put(o.mass); put(o.seed_time); put(o.end_time); put(o.airway); put(o.generation);
-  put(o.cluster); put(o.voxel); put(o.position);
+  });
   return buf;
 }
 
 void unpack_append(const char*& p, std::size_t n, particles::Outcomes& o) {
-  auto get = [&p, n](auto& v) {
+  particles::OutcomeRecord::for_each(o, [&p, n](auto& v) {
     const std::size_t old = v.size();
     v.resize(old + n);
     std::memcpy(reinterpret_cast<char*>(v.data() + old), p, n * sizeof(v[0]));
     p += n * sizeof(v[0]);
-  };
-  get(o.fate); get(o.diameter); get(o.mass); get(o.seed_time); get(o.end_time); get(o.airway); get(o.generation);
-  get(o.cluster); get(o.voxel); get(o.position);
+  });
 }
 
 /// FNV-1a over every outcome array in pack() order (the bytes rank 0 gathers), without copying them.
 std::uint64_t outcome_hash(const particles::Outcomes& o) {
   Fnv1a f;
-  f.data(o.fate), f.data(o.diameter), f.data(o.mass), f.data(o.seed_time), f.data(o.end_time), f.data(o.airway);
-  f.data(o.generation), f.data(o.cluster), f.data(o.voxel), f.data(o.position);
+  particles::OutcomeRecord::for_each(o, [&f](const auto& v) { f.data(v); });
   return f.h;
 }
 
@@ -118,8 +111,7 @@ void write_trajectories(const fs::path& path, const particles::Trajectories& t) 
   write_vtp(path.string(), poly);
 }
 
-constexpr std::size_t kOutcomeBytes =
-    sizeof(particles::Fate) + 4 * sizeof(double) + 3 * sizeof(std::int32_t) + sizeof(std::int16_t) + sizeof(Vec3);
+constexpr std::size_t kOutcomeBytes = particles::OutcomeRecord::item_bytes;
 
 }  // namespace
 

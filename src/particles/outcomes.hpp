@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/soa_record.hpp"
 #include "core/vec3.hpp"
 
 namespace lungdose::particles {
@@ -57,5 +58,15 @@ struct Outcomes {
     return c;
   }
 };
+
+/// The record of one particle: every per-particle array of Outcomes, in the order they are gathered
+/// across ranks and hashed (io/pipeline.cpp) and counted in the bytes per particle (track.cpp).
+using OutcomeRecord = SoaRecord<&Outcomes::fate, &Outcomes::diameter, &Outcomes::mass, &Outcomes::seed_time, &Outcomes::end_time,
+                                &Outcomes::airway, &Outcomes::generation, &Outcomes::cluster, &Outcomes::voxel,
+                                &Outcomes::position>;
+// Outcomes holds the record's arrays and the trajectories, nothing else: a new member must be listed
+// in OutcomeRecord (or, if it is not per particle, accounted for here).
+static_assert(sizeof(Outcomes) == OutcomeRecord::field_count * sizeof(std::vector<char>) + sizeof(Trajectories),
+              "every per-particle array of Outcomes must be listed in OutcomeRecord");
 
 }  // namespace lungdose::particles

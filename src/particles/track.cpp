@@ -877,6 +877,7 @@ Outcomes track_particles(const tree::AirwayTree& tree, const flow::FlowSolution&
   out.cluster.assign(n, kNoIndex);
   out.voxel.assign(n, kNoIndex);
   out.position.resize(n);
+  OutcomeRecord::for_each(out, [n](const auto& v) { LD_ASSERT(v.size() == n, "an outcome array is not allocated"); });
 
   // Recorded subsample: evenly spaced ids.
   const std::size_t nrec = std::min<std::size_t>(opts.trajectory_count, n);
@@ -941,9 +942,7 @@ Outcomes track_particles(const tree::AirwayTree& tree, const flow::FlowSolution&
     r.threads = threads;
     r.wall_seconds = clock.seconds();
     r.steps_per_second = r.wall_seconds > 0 ? double(r.particle_steps()) / r.wall_seconds : 0.0;
-    r.bytes_per_particle = double(4 * sizeof(double) + sizeof(std::uint8_t))  // inputs
-                           + double(sizeof(Fate) + 4 * sizeof(double) + 3 * sizeof(std::int32_t) +
-                                    sizeof(std::int16_t) + sizeof(Vec3));     // outcomes
+    r.bytes_per_particle = double(aerosol::InhaledRecord::item_bytes + OutcomeRecord::item_bytes);  // inputs + outcomes
     r.bifurcation_model = transfer.name();
   }
   return out;

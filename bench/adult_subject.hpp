@@ -5,22 +5,20 @@
 // timed loop (inline functions: one static per program, shared by all bench files).
 #include <cstdint>
 
+#include "config/case_config.hpp"
 #include "geometry/build_subject.hpp"
 #include "geometry/options.hpp"
 #include "tree/build_tree.hpp"
 
 namespace lungdose::bench {
 
-/// Master seed of the case-file default (run.seed, src/config/schema_run.cpp).
-inline constexpr std::uint64_t kSeed = 20240611;
+/// Master seed of the case-file default (run.seed).
+inline const std::uint64_t kSeed = config::RunOptions{}.seed;
 
-/// The synthetic adult at the given voxel edge [m].
+/// The synthetic adult of the case-file defaults at the given voxel edge [m].
 inline geometry::SyntheticOptions adult_synthetic_options(double voxel_size = 2e-3) {
   geometry::SyntheticOptions o;
-  o.height = 1.75;        // [m]
-  o.gas_volume = 3.5e-3;  // [m^3]
   o.voxel_size = voxel_size;
-  o.lobe_fraction_target = {0.179, 0.093, 0.265, 0.231, 0.232};  // RUL..LLL
   return o;
 }
 

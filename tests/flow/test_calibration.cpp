@@ -60,7 +60,7 @@ TEST(Calibration, DampingParallelCombinationEqualsLumpedValue) {
   for (int c = 0; c < tree.cluster_count(); ++c) conductance += m.stress_free_volume[c] / m.viscosity[c];
   EXPECT_NEAR(1.0 / conductance, o.tissue_damping, 1e-9 * o.tissue_damping);
   // Default lumped damping 2 cmH2O s/L (the reference model's 32.9 gives eta/E_s = 6.06 s, far above
-  // healthy passive time constants; see schema_flow.cpp).
+  // healthy passive time constants; see the flow.tissue_damping_cmH2O_s_per_L key in flow/options.cpp).
   EXPECT_NEAR(o.tissue_damping / kCmH2OSecondPerLitre, 2.0, 1e-12);
   // Kelvin-Voigt time constant eta / E_s = B V0_L / E_s = 2 * 2.543 / 13.8 = 0.37 s for every cluster.
   EXPECT_NEAR(cal.tissue_time_constant, 2.0 * (3.3 / (1 + 4.11 / 13.8)) / 13.8, 1e-9);

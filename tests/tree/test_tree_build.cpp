@@ -41,16 +41,8 @@ const Built& default_test_tree() {
   return b;
 }
 
-geometry::SubjectOptions synthetic_adult_options() {
-  // The case-file defaults of [subject] (src/config/schema_subject.cpp).
-  geometry::SubjectOptions so;
-  so.name = "synthetic-adult";
-  so.synthetic.height = 1.75;
-  so.synthetic.gas_volume = 3.5e-3;
-  so.synthetic.voxel_size = 2e-3;
-  so.synthetic.lobe_fraction_target = {0.179, 0.093, 0.265, 0.231, 0.232};
-  return so;
-}
+/// The case-file defaults of [subject]: the synthetic adult (SubjectOptions' initialisers).
+geometry::SubjectOptions synthetic_adult_options() { return geometry::SubjectOptions{}; }
 
 /// Print and record the headline numbers (they go into the closing note of issue 3).
 void record(const std::string& what, const nlohmann::json& j) {

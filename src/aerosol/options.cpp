@@ -32,11 +32,13 @@ Table<AerosolOptions> make_table() {
   t.real("aerosol.gsd", unit::none, closed(1, 4), &O::gsd,
          "Geometric standard deviation of the log-normal size distribution (1 = monodisperse; reference case 4A: 1.6)");
   t.choice("aerosol.weighting", names(kSizeWeightingNames), &O::weighting,
-           "Sampling of sizes: by mass (every particle carries equal mass; recommended for dose) or by count (Hatch-Choate count median; own masses)");
+           "Sampling of sizes: by mass (every particle carries equal mass; recommended for dose) or by count "
+           "(Hatch-Choate count median; own masses)");
   t.real("aerosol.diameter_um", unit::um, closed(0.001, 100), &O::diameter,
          "Aerodynamic diameter of a monodisperse aerosol (distribution = \"monodisperse\")");
   t.text("aerosol.size_table", &O::size_table_file,
-         "Size table for distribution = \"table\": CSV with columns diameter_um (aerodynamic) and mass_fraction; relative to the case file");
+         "Size table for distribution = \"table\": CSV with columns diameter_um (aerodynamic) and mass_fraction; "
+         "relative to the case file");
   t.real("aerosol.density_g_per_cm3", unit::g_per_cm3, left_open(0, 25), &O::density,
          "Particle material density (1 = unit density, aerodynamic = geometric diameter up to slip)");
   t.boolean("aerosol.mouth_throat_filter", &O::mouth_throat_filter,
@@ -68,7 +70,8 @@ Table<AirProperties> make_air_table() {
          "Air density (buoyancy, particle Reynolds number; reference model: 1.18)");
   t.real("particles.air_mean_free_path_um", unit::um, closed(0, 10), &O::mean_free_path,
          "Mean free path of air for the Cunningham slip correction (Hinds 1999: 0.0665)");
-  t.real("particles.temperature_K", unit::K, closed(200, 400), &O::temperature, "Air temperature for Brownian motion (37 degC)");
+  t.real("particles.temperature_K", unit::K, closed(200, 400), &O::temperature,
+         "Air temperature for Brownian motion (37 degC)");
   return t;
 }
 

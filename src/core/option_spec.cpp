@@ -30,13 +30,16 @@ std::string range_text(Kind kind, const Range& r, std::int64_t int_lo, std::int6
                        const std::vector<std::string>& choices) {
   switch (kind) {
     case Kind::Real: {
-      const std::string lo = std::isinf(r.lo) ? "(-inf" : (r.lo_open ? "(" : "[") + fmt::format("{}", r.lo);
-      const std::string hi = std::isinf(r.hi) ? "inf)" : fmt::format("{}", r.hi) + (r.hi_open ? ")" : "]");
-      return lo + ", " + hi;
+      const std::string lo = std::isinf(r.lo) ? "(-inf" : fmt::format("{}{}", r.lo_open ? "(" : "[", r.lo);
+      const std::string hi = std::isinf(r.hi) ? "inf)" : fmt::format("{}{}", r.hi, r.hi_open ? ")" : "]");
+      return fmt::format("{}, {}", lo, hi);
     }
-    case Kind::Integer: return fmt::format("[{}, {}]", int_lo, int_hi);
-    case Kind::Boolean: return "true or false";
-    case Kind::String: return "text";
+    case Kind::Integer:
+      return fmt::format("[{}, {}]", int_lo, int_hi);
+    case Kind::Boolean:
+      return "true or false";
+    case Kind::String:
+      return "text";
     case Kind::Choice: {
       std::string s = "one of ";
       for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + fmt::format("\"{}\"", choices[i]);
@@ -50,11 +53,14 @@ std::string value_text(const Value& v) {
   return std::visit(
       [](const auto& x) -> std::string {
         using T = std::decay_t<decltype(x)>;
-        if constexpr (std::is_same_v<T, std::string>) return fmt::format("\"{}\"", x);
-        else if constexpr (std::is_same_v<T, bool>) return x ? "true" : "false";
+        if constexpr (std::is_same_v<T, std::string>)
+          return fmt::format("\"{}\"", x);
+        else if constexpr (std::is_same_v<T, bool>)
+          return x ? "true" : "false";
         else if constexpr (std::is_same_v<T, double>)
           return x == std::floor(x) && std::fabs(x) < 1e15 ? fmt::format("{:.1f}", x) : fmt::format("{}", x);
-        else return fmt::format("{}", x);
+        else
+          return fmt::format("{}", x);
       },
       v);
 }

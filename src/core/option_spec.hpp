@@ -38,8 +38,8 @@ using Value = std::variant<double, std::int64_t, bool, std::string>;
 /// The unit of a key: as printed, as its key name ends, its factor to SI, and how the key's SI field
 /// ends (summary.json `resolved_si`). value [unit] * si_factor = value [SI].
 struct Unit {
-  std::string_view symbol;   ///< as printed ("mL"); "" = dimensionless
-  std::string_view suffix;   ///< how a key in this unit ends ("mL" in tidal_volume_mL); "" = none
+  std::string_view symbol;  ///< as printed ("mL"); "" = dimensionless
+  std::string_view suffix;  ///< how a key in this unit ends ("mL" in tidal_volume_mL); "" = none
   double si_factor = 1;
   std::string_view si_suffix;  ///< how its SI field name ends ("m3": tidal_volume_m3); "" = none
 };
@@ -93,15 +93,19 @@ constexpr Range right_open(double lo, double hi) { return {lo, hi, false, true};
 /// The member a key sets: `o.*m1.*m2...`, for keys of nested structs.
 template <class... M>
 constexpr auto path(M... m) {
+  // clang-format off
   return [=](auto& o) -> auto& { return (o .* ... .* m); };
+  // clang-format on
 }
 
 namespace detail {
 /// The member `field` names in `o` (a pointer to member or an accessor).
 template <class F, class O>
 decltype(auto) member(const F& field, O& o) {
-  if constexpr (std::is_member_object_pointer_v<F>) return (o.*field);
-  else return field(o);
+  if constexpr (std::is_member_object_pointer_v<F>)
+    return (o.*field);
+  else
+    return field(o);
 }
 /// The shortest decimal d (at most 17 significant digits) with d * factor == si exactly.
 double in_unit(double si, double factor);
@@ -114,10 +118,10 @@ struct Key {
   std::string name;  ///< dotted key, e.g. "aerosol.mmad_um"
   Kind kind = Kind::Real;
   Unit unit;
-  Range range;                                  ///< Real (in the key's unit)
-  std::int64_t int_lo = 0, int_hi = 0;          ///< Integer: valid range, inclusive
-  std::vector<std::string> choices;             ///< Choice: names, in the order of the enum's values
-  std::string doc;                              ///< one line
+  Range range;                          ///< Real (in the key's unit)
+  std::int64_t int_lo = 0, int_hi = 0;  ///< Integer: valid range, inclusive
+  std::vector<std::string> choices;     ///< Choice: names, in the order of the enum's values
+  std::string doc;                      ///< one line
   /// Store a value given in the key's unit into its member (converted to SI; a choice by name).
   std::function<void(O&, const Value&)> set;
   /// The member's value: SI double (Real), integer, bool, string, or the enum's index (Choice).
@@ -247,9 +251,8 @@ class Table {
       keys.push_back(std::move(k));
     }
     for (const auto& c : sub.checks)
-      checks.push_back({c.key, [run = c.run, field](const O& o, std::vector<std::string>& p) {
-                          run(detail::member(field, o), p);
-                        }});
+      checks.push_back(
+          {c.key, [run = c.run, field](const O& o, std::vector<std::string>& p) { run(detail::member(field, o), p); }});
   }
 
   const Key<O>* find(std::string_view name) const {
@@ -303,7 +306,8 @@ std::optional<std::string> Key<O>::problem(const O& o) const {
     case Kind::Real: {
       const double x = std::get<double>(v);
       if (range.scaled(unit.si_factor).contains(x)) return std::nullopt;
-      return name + " = " + detail::number_text(detail::in_unit(x, unit.si_factor)) + ": outside the valid range (" + bounds_text() + ")";
+      return name + " = " + detail::number_text(detail::in_unit(x, unit.si_factor)) + ": outside the valid range (" +
+             bounds_text() + ")";
     }
     case Kind::Integer: {
       const auto i = std::get<std::int64_t>(v);
@@ -316,7 +320,8 @@ std::optional<std::string> Key<O>::problem(const O& o) const {
       return name + " = " + std::to_string(i) + ": not a valid choice (" + bounds_text() + ")";
     }
     case Kind::Boolean:
-    case Kind::String: return std::nullopt;
+    case Kind::String:
+      return std::nullopt;
   }
   return std::nullopt;
 }

@@ -18,13 +18,17 @@ struct MemberOf<V S::*> {
 };
 template <auto A, auto B>
 constexpr bool same_member() {
-  if constexpr (std::is_same_v<decltype(A), decltype(B)>) return A == B;
-  else return false;
+  if constexpr (std::is_same_v<decltype(A), decltype(B)>)
+    return A == B;
+  else
+    return false;
 }
 template <auto A, auto... Rest>
 constexpr bool all_distinct() {
-  if constexpr (sizeof...(Rest) == 0) return true;
-  else return (!same_member<A, Rest>() && ...) && all_distinct<Rest...>();
+  if constexpr (sizeof...(Rest) == 0)
+    return true;
+  else
+    return (!same_member<A, Rest>() && ...) && all_distinct<Rest...>();
 }
 }  // namespace detail
 
@@ -35,7 +39,8 @@ struct SoaRecord {
   static_assert(detail::all_distinct<Fields...>(), "an array is listed twice");
   static constexpr std::size_t field_count = sizeof...(Fields);
   /// Bytes of one item: the element sizes of all arrays.
-  static constexpr std::size_t item_bytes = (sizeof(typename detail::MemberOf<decltype(Fields)>::type::value_type) + ...);
+  static constexpr std::size_t item_bytes =
+      (sizeof(typename detail::MemberOf<decltype(Fields)>::type::value_type) + ...);
   /// f(array) for every array of `s` (const or not), in record order.
   template <class S, class F>
   static void for_each(S& s, F&& f) {

@@ -42,9 +42,11 @@ Table<FlowOptions> make_table() {
 
   // --- [breathing] -------------------------------------------------------------------------------
   t.choice("breathing.pattern", names(kBreathingPatternNames), B(&BO::pattern),
-           "Breathing manoeuvre: ramped constant flow (reference cases), sinusoidal tidal breathing, or a table of trachea flow");
+           "Breathing manoeuvre: ramped constant flow (reference cases), sinusoidal tidal breathing, or a table of "
+           "trachea flow");
   t.choice("breathing.drive", names(kDriveNames), B(&BO::drive),
-           "flow: the trachea flow is prescribed (ventilator or AKITA-type device); pressure: mouth open, muscle pressure follows the pattern's volume curve");
+           "flow: the trachea flow is prescribed (ventilator or AKITA-type device); pressure: mouth open, muscle "
+           "pressure follows the pattern's volume curve");
   t.real("breathing.tidal_volume_mL", unit::mL, left_open(0, 6000), B(&BO::tidal_volume),
          "Inhaled volume of one breath (reference case 4A: 600 mL; deep cases 1000 mL)");
   t.real("breathing.inhalation_flow_L_per_min", unit::L_per_min, left_open(0, 600), B(&BO::inhalation_flow),
@@ -57,14 +59,17 @@ Table<FlowOptions> make_table() {
     k.name = "breathing.exhalation_flow_L_per_min";
     k.unit = unit::L_per_min;
     k.range = closed(0, 600);
-    k.doc = "Plateau flow of the constant-flow exhalation in L/min; when > 0 it takes precedence over exhalation_flow_mL_per_s";
+    k.doc =
+        "Plateau flow of the constant-flow exhalation in L/min; when > 0 it takes precedence over "
+        "exhalation_flow_mL_per_s";
     k.set = [](FlowOptions& o, const Value& v) {
       if (std::get<double>(v) > 0) o.breathing.exhalation_flow = std::get<double>(v) * kLitrePerMinute;
     };
     t.write_only(std::move(k), 0.0);
   }
   t.real("breathing.ramp_s", unit::s, closed(0, 5), B(&BO::ramp),
-         "Duration of each smooth (raised-cosine) ramp at the start and end of the constant-flow phases (Grill et al.: 0.4 s); "
+         "Duration of each smooth (raised-cosine) ramp at the start and end of the constant-flow phases (Grill et al.: "
+         "0.4 s); "
          "a phase lasts volume / flow + ramp");
   t.real("breathing.breath_hold_s", unit::s, closed(0, 60), B(&BO::breath_hold),
          "Breath hold at end-inspiration (the reference cases merge hold and exhalation: 0)");
@@ -72,17 +77,21 @@ Table<FlowOptions> make_table() {
          "Breathing rate: period of sinusoidal breaths and of repeated breaths (adult at rest: 12/min, ICRP 66)");
   t.integer("breathing.number_of_breaths", 1, 100, B(&BO::number_of_breaths), "Breaths simulated in a row");
   t.real("breathing.muscle_pressure_cmH2O", unit::cmH2O, closed(0, 100), B(&BO::muscle_pressure),
-         "Muscle pressure amplitude for drive = \"pressure\" (0: automatic, the amplitude that inhales breathing.tidal_volume_mL)");
+         "Muscle pressure amplitude for drive = \"pressure\" (0: automatic, the amplitude that inhales "
+         "breathing.tidal_volume_mL)");
   t.text("breathing.table_file", B(&BO::table_file),
-         "CSV time_s,flow_mL_per_s (time from 0, strictly increasing; inhalation > 0) for pattern = \"table\"; relative to the case file");
+         "CSV time_s,flow_mL_per_s (time from 0, strictly increasing; inhalation > 0) for pattern = \"table\"; "
+         "relative to the case file");
 
   // --- subject.frc_mL (used by the flow calibration) -----------------------------------------------
   t.real("subject.frc_mL", unit::mL, closed(500, 8000), M(&MO::frc),
-         "Standing functional residual capacity (ICRP 66 reference male: 3.3 L); supine FRC = this / flow.frc_standing_over_supine");
+         "Standing functional residual capacity (ICRP 66 reference male: 3.3 L); supine FRC = this / "
+         "flow.frc_standing_over_supine");
 
   // --- [flow] --------------------------------------------------------------------------------------
   t.choice("flow.resistance_model", names(kResistanceModelNames), M(&MO::resistance_model),
-           "Airway resistance: Poiseuille, Pedley et al. 1970 (gamma = flow.pedley_gamma), or van Ertbruggen et al. 2005 gamma by generation");
+           "Airway resistance: Poiseuille, Pedley et al. 1970 (gamma = flow.pedley_gamma), or van Ertbruggen et al. "
+           "2005 gamma by generation");
   t.real("flow.pedley_gamma", unit::none, left_open(0, 5), M(&MO::pedley_gamma),
          "Pedley gamma (1.85 / (4 sqrt 2) = 0.327; also van Ertbruggen's value beyond generation 7)");
   t.boolean("flow.inertance", M(&MO::inertance), "Add the gas inertance rho L / (pi r^2) to every airway");
@@ -93,18 +102,22 @@ Table<FlowOptions> make_table() {
   t.real("flow.lung_specific_elastance_cmH2O", unit::cmH2O, left_open(0, 200), M(&MO::lung_specific_elastance),
          "Specific lung elastance E_s of every alveolar cluster, p = E_s (V/V0 - 1) (Chiumello et al. 2008)");
   t.real("flow.chest_wall_specific_elastance_cmH2O", unit::cmH2O, closed(0, 200), M(&MO::chest_wall_specific_elastance),
-         "Specific chest wall elastance, relative to the lung's stress-free volume (lung/total elastance 0.71, Chiumello et al. 2008)");
+         "Specific chest wall elastance, relative to the lung's stress-free volume (lung/total elastance 0.71, "
+         "Chiumello et al. 2008)");
   // Roth et al. 2017 give 32.9 cmH2O s/L lumped; spread over the clusters that implies a tissue time
   // constant eta/E of ~8 s, far above passive healthy values of 0.3-0.8 s, and it masks regional
   // stiffness. Default: 2 cmH2O s/L (tissue time constant ~0.5 s; tissue resistance of healthy adults
   // is of the order of 1-2 cmH2O s/L at breathing frequencies [check]). Set 32.9 to reproduce the
   // reference model's lumped value. Upper bound 500: 15 times the reference model's value.
   t.real("flow.tissue_damping_cmH2O_s_per_L", unit::cmH2O_s_per_L, closed(0, 500), M(&MO::tissue_damping),
-         "Lumped Kelvin-Voigt tissue damping of the lung, shared by the clusters so that their parallel combination equals it (default gives a tissue time constant ~0.5 s; the reference model used 32.9)");
+         "Lumped Kelvin-Voigt tissue damping of the lung, shared by the clusters so that their parallel combination "
+         "equals it (default gives a tissue time constant ~0.5 s; the reference model used 32.9)");
   t.real("flow.pleural_pressure_frc_cmH2O", unit::cmH2O, right_open(-30, 0), M(&MO::pleural_pressure_frc),
          "Mean pleural pressure at FRC (Zielinska-Krawczyk et al. 2018)");
-  t.real("flow.pleural_pressure_gradient_cmH2O_per_cm", unit::cmH2O_per_cm, closed(0, 2), M(&MO::pleural_pressure_gradient),
-         "Hydrostatic pleural pressure gradient along gravity (0.2-0.3 cmH2O/cm, West); 0 removes gravity from the mechanics");
+  t.real("flow.pleural_pressure_gradient_cmH2O_per_cm", unit::cmH2O_per_cm, closed(0, 2),
+         M(&MO::pleural_pressure_gradient),
+         "Hydrostatic pleural pressure gradient along gravity (0.2-0.3 cmH2O/cm, West); 0 removes gravity from the "
+         "mechanics");
   t.real("flow.frc_standing_over_supine", unit::none, closed(1, 2), M(&MO::frc_standing_over_supine),
          "Standing / supine FRC ratio (Ibanez & Raurich 1982)");
   t.real("flow.total_lung_capacity_mL", unit::mL, closed(1000, 12000), M(&MO::total_lung_capacity),
@@ -115,9 +128,10 @@ Table<FlowOptions> make_table() {
          "Tissue damping multiplier of clusters in the region mask");
   for (int l = 0; l < geometry::kLobeCount; ++l) {
     const std::string lobe(geometry::kLobeNames[l]);
-    t.real("flow.elastance_factor_" + lobe, unit::none, left_open(0, 100),
-           [l](auto& o) -> auto& { return o.mechanics.lobe_elastance_factor[l]; },
-           "Elastance multiplier of every cluster of the " + lobe);
+    t.real(
+        "flow.elastance_factor_" + lobe, unit::none,
+        left_open(0, 100), [l](auto& o) -> auto& { return o.mechanics.lobe_elastance_factor[l]; },
+        "Elastance multiplier of every cluster of the " + lobe);
   }
   t.text("flow.cluster_field_file", M(&MO::cluster_field_file),
          "Optional CSV cluster_id,E_factor[,eta_factor] of per-cluster multipliers; relative to the case file");
@@ -130,13 +144,15 @@ Table<FlowOptions> make_table() {
   t.integer("flow.newton_max_iterations", 1, 1000, S(&SO::newton_max_iterations),
             "Newton iterations per time step before the step fails");
   t.choice("flow.linear_solver", names(kLinearSolverNames), S(&SO::linear_solver),
-           "Linear solve of each Newton iteration: O(N) tree condensation, or the Eigen SparseLU reference (slow; for checks)");
+           "Linear solve of each Newton iteration: O(N) tree condensation, or the Eigen SparseLU reference (slow; for "
+           "checks)");
 
   // --- checks across keys ---------------------------------------------------------------------------
   t.check("breathing.table_file", [](const FlowOptions& o, std::vector<std::string>& p) {
     const auto& b = o.breathing;
     if (b.pattern == BreathingPatternKind::Table && b.table_time.empty() && b.table_file.empty())
-      p.push_back("breathing.table_file = \"\": required when breathing.pattern = \"table\" (a CSV file time_s,flow_mL_per_s)");
+      p.push_back(
+          "breathing.table_file = \"\": required when breathing.pattern = \"table\" (a CSV file time_s,flow_mL_per_s)");
   });
   // Consistency of the pattern (ramps that fit their phases, breaths that fit their period): the
   // checks of BreathingPattern itself. A table pattern is checked when its file is read.
@@ -158,20 +174,23 @@ Table<FlowOptions> make_table() {
     const auto& m = o.mechanics;
     if (o.breathing.pattern != BreathingPatternKind::Table && m.total_lung_capacity > m.frc &&
         m.frc + o.breathing.tidal_volume > m.total_lung_capacity)
-      p.push_back(fmt::format("breathing.tidal_volume_mL = {:g}: subject.frc_mL = {:g} plus the tidal volume exceeds the total "
-                              "lung capacity flow.total_lung_capacity_mL = {:g} (mL)",
-                              o.breathing.tidal_volume / kMillilitre, m.frc / kMillilitre, m.total_lung_capacity / kMillilitre));
+      p.push_back(fmt::format(
+          "breathing.tidal_volume_mL = {:g}: subject.frc_mL = {:g} plus the tidal volume exceeds the total "
+          "lung capacity flow.total_lung_capacity_mL = {:g} (mL)",
+          o.breathing.tidal_volume / kMillilitre, m.frc / kMillilitre, m.total_lung_capacity / kMillilitre));
   });
   t.check("flow.cluster_field_file", [](const FlowOptions& o, std::vector<std::string>& p) {
     const auto& m = o.mechanics;
     for (std::size_t c = 0; c < m.cluster_elastance_factor.size(); ++c)
       if (!(m.cluster_elastance_factor[c] > 0)) {
-        p.push_back(fmt::format("flow.cluster_field_file: E_factor of cluster {} = {:g}: must be > 0", c, m.cluster_elastance_factor[c]));
+        p.push_back(fmt::format("flow.cluster_field_file: E_factor of cluster {} = {:g}: must be > 0", c,
+                                m.cluster_elastance_factor[c]));
         break;
       }
     for (std::size_t c = 0; c < m.cluster_damping_factor.size(); ++c)
       if (!(m.cluster_damping_factor[c] > 0)) {
-        p.push_back(fmt::format("flow.cluster_field_file: eta_factor of cluster {} = {:g}: must be > 0", c, m.cluster_damping_factor[c]));
+        p.push_back(fmt::format("flow.cluster_field_file: eta_factor of cluster {} = {:g}: must be > 0", c,
+                                m.cluster_damping_factor[c]));
         break;
       }
   });

@@ -29,38 +29,45 @@ Table<SyntheticOptions> make_synthetic_table() {
   t.real("subject.synthetic.height_cm", unit::cm, closed(140, 210), &O::height,
          "Body height of the synthetic adult; scales the lung shape (the gas volume is set separately)");
   t.real("subject.synthetic.gas_volume_mL", unit::mL, closed(1000, 8000), &O::gas_volume,
-         "Gas volume of the synthetic lungs at the imaged state (mean tidal breath-hold: FRC about 3.3 L plus half a tidal volume)");
-  t.real("subject.synthetic.voxel_size_mm", unit::mm, closed(0.5, 8), &O::voxel_size, "Voxel edge of the synthetic label image");
+         "Gas volume of the synthetic lungs at the imaged state (mean tidal breath-hold: FRC about 3.3 L plus half a "
+         "tidal volume)");
+  t.real("subject.synthetic.voxel_size_mm", unit::mm, closed(0.5, 8), &O::voxel_size,
+         "Voxel edge of the synthetic label image");
   for (int l = 0; l < kLobeCount; ++l) {
     const std::string lobe(kLobeNames[l]);
-    t.real("subject.synthetic.fraction_" + lobe + "_pct", unit::percent, closed(3, 50),
-           [l](auto& o) -> auto& { return o.lobe_fraction_target[l]; },
-           "Target " + lobe + " share of the synthetic lung volume (default: Yamada 2020 healthy mean)");
+    t.real(
+        "subject.synthetic.fraction_" + lobe + "_pct", unit::percent,
+        closed(3, 50), [l](auto& o) -> auto& { return o.lobe_fraction_target[l]; },
+        "Target " + lobe + " share of the synthetic lung volume (default: Yamada 2020 healthy mean)");
   }
   t.check("subject.synthetic.fraction_RUL_pct", [](const O& o, std::vector<std::string>& p) {
     double sum = 0;
     for (double f : o.lobe_fraction_target) sum += f;
     if (std::fabs(sum - 1.0) > 0.005)
       p.push_back(fmt::format(
-          "subject.synthetic.fraction_*_pct sum to {:.2f}: the five lobar fractions must sum to 100 (within 0.5, %)", sum * 100));
+          "subject.synthetic.fraction_*_pct sum to {:.2f}: the five lobar fractions must sum to 100 (within 0.5, %)",
+          sum * 100));
     const auto& f = o.lobe_fraction_target;
     const double right = (f[0] + f[1] + f[2]) / sum;
     if (!(right >= kSyntheticMinRightShare && right <= kSyntheticMaxRightShare))
-      p.push_back(fmt::format("subject.synthetic.fraction_RUL_pct + RML + RLL = {:.2f} % (right lung share) is outside [{}, {}] % "
-                              "for the synthetic subject",
-                              right * 100, kSyntheticMinRightShare * 100, kSyntheticMaxRightShare * 100));
+      p.push_back(fmt::format(
+          "subject.synthetic.fraction_RUL_pct + RML + RLL = {:.2f} % (right lung share) is outside [{}, {}] % "
+          "for the synthetic subject",
+          right * 100, kSyntheticMinRightShare * 100, kSyntheticMaxRightShare * 100));
   });
   t.check("subject.synthetic.voxel_size_mm", [](const O& o, std::vector<std::string>& p) {
     const double max_voxel = std::cbrt(o.gas_volume / (2 * kSyntheticMinVoxelsPerLung));
     if (o.voxel_size > max_voxel)
-      p.push_back(fmt::format("subject.synthetic.voxel_size_mm = {} is too coarse for gas_volume_mL = {}: at most {:.3g} mm "
-                              "(each lung needs >= {} voxels)",
-                              o.voxel_size / units::kMillimetre, o.gas_volume / units::kMillilitre, max_voxel / units::kMillimetre,
-                              kSyntheticMinVoxelsPerLung));
+      p.push_back(
+          fmt::format("subject.synthetic.voxel_size_mm = {} is too coarse for gas_volume_mL = {}: at most {:.3g} mm "
+                      "(each lung needs >= {} voxels)",
+                      o.voxel_size / units::kMillimetre, o.gas_volume / units::kMillilitre,
+                      max_voxel / units::kMillimetre, kSyntheticMinVoxelsPerLung));
     const double voxels = o.gas_volume / (o.voxel_size * o.voxel_size * o.voxel_size);
     if (voxels > kSyntheticMaxVoxels)
-      p.push_back(fmt::format("subject.synthetic.voxel_size_mm = {} is too fine for gas_volume_mL = {}: {:.3g} lung voxels, at most {:.3g}",
-                              o.voxel_size / units::kMillimetre, o.gas_volume / units::kMillilitre, voxels, kSyntheticMaxVoxels));
+      p.push_back(fmt::format(
+          "subject.synthetic.voxel_size_mm = {} is too fine for gas_volume_mL = {}: {:.3g} lung voxels, at most {:.3g}",
+          o.voxel_size / units::kMillimetre, o.gas_volume / units::kMillilitre, voxels, kSyntheticMaxVoxels));
   });
   return t;
 }
@@ -75,16 +82,20 @@ Table<SubjectOptions> make_table() {
   t.text("subject.name", &O::name, "Subject id for reports");
   t.include(synthetic_option_keys(), &O::synthetic);
   t.text("subject.label_image", &O::label_image,
-         "Lobe label image (.nii, .nii.gz, .nrrd, .seg.nrrd, .mha, .mhd) for source = \"label_image\"; relative to the case file");
+         "Lobe label image (.nii, .nii.gz, .nrrd, .seg.nrrd, .mha, .mhd) for source = \"label_image\"; relative to the "
+         "case file");
   for (int l = 0; l < kLobeCount; ++l) {
     const std::string lobe(kLobeNames[l]);
-    t.integer("subject.label_map." + lobe, 1, 65535, [l](auto& o) -> auto& { return o.label_map[l]; },
-              "Label value of the " + lobe + " in the label image (default: TotalSegmentator v2)");
+    t.integer(
+        "subject.label_map." + lobe, 1, 65535, [l](auto& o) -> auto& { return o.label_map[l]; },
+        "Label value of the " + lobe + " in the label image (default: TotalSegmentator v2)");
   }
   for (int l = 0; l < kLobeCount; ++l) {
     const std::string lobe(kLobeNames[l]);
-    t.text("subject.surfaces." + lobe, [l](auto& o) -> auto& { return o.lobe_surfaces[l]; },
-           "Closed STL surface (binary or ASCII) of the " + lobe + " for source = \"surfaces\"; relative to the case file");
+    t.text(
+        "subject.surfaces." + lobe, [l](auto& o) -> auto& { return o.lobe_surfaces[l]; },
+        "Closed STL surface (binary or ASCII) of the " + lobe +
+            " for source = \"surfaces\"; relative to the case file");
   }
   t.real("subject.surface_unit_mm", unit::mm, closed(1e-3, 1e4), &O::surface_unit,
          "Length of one STL coordinate unit (1: millimetres, 1000: metres)");
@@ -95,7 +106,8 @@ Table<SubjectOptions> make_table() {
   t.text("subject.region_mask", &O::region_mask,
          "Optional region (e.g. disease) mask on the label grid; non-zero voxels belong to the region");
   t.choice("subject.builtin_region", names(kBuiltinRegionNames), &O::builtin_region,
-           "Built-in region mask when no region_mask file is given: basal_peripheral_lower_lobes = lower-lobe voxels in shells 6-10 "
+           "Built-in region mask when no region_mask file is given: basal_peripheral_lower_lobes = lower-lobe voxels "
+           "in shells 6-10 "
            "below the lobe's median height (typical of pulmonary fibrosis)");
   t.check("subject.label_image", [](const O& o, std::vector<std::string>& p) {
     if (o.source == SubjectSource::LabelImage && o.label_image.empty())
@@ -103,7 +115,8 @@ Table<SubjectOptions> make_table() {
     if (o.source == SubjectSource::Surfaces)
       for (int l = 0; l < kLobeCount; ++l)
         if (o.lobe_surfaces[l].empty())
-          p.push_back(fmt::format("subject.surfaces.{} = \"\": required when subject.source = \"surfaces\" (an STL path)", kLobeNames[l]));
+          p.push_back(fmt::format(
+              "subject.surfaces.{} = \"\": required when subject.source = \"surfaces\" (an STL path)", kLobeNames[l]));
   });
   return t;
 }

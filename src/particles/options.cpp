@@ -50,25 +50,33 @@ Table<ParticleOptions> make_table() {
   t.integer("particles.seed", 0, std::int64_t(1) << 62, &O::seed,
             "Seed of the particle random streams (sizes, filter, entry points, Brownian motion); 0 = run.seed");
   t.choice("particles.inlet_profile", names(kInletProfileNames), &O::inlet,
-           "Entry points over the tracheal inlet: uniform concentration in the inhaled air (flux-weighted) or uniform over the area (reference model)");
+           "Entry points over the tracheal inlet: uniform concentration in the inhaled air (flux-weighted) or uniform "
+           "over the area (reference model)");
   // --- models
   t.choice("particles.alveolar_model", names(kAlveolarModelNames), &O::alveolar_model,
-           "Alveolar region: deposit on entering a cluster (reference model) or move with the acinar gas, deposit at a rate, exhale survivors");
+           "Alveolar region: deposit on entering a cluster (reference model) or move with the acinar gas, deposit at a "
+           "rate, exhale survivors");
   t.choice("particles.bifurcation_model", names(kBifurcationModelNames), &O::bifurcation_model,
-           "Carinal impaction of the flow-divider bifurcation transfer: Zhang et al. 1997, Cai & Yu 1988, a tabulated surrogate (CSV), or none");
+           "Carinal impaction of the flow-divider bifurcation transfer: Zhang et al. 1997, Cai & Yu 1988, a tabulated "
+           "surrogate (CSV), or none");
   t.text("particles.bifurcation_table", &O::bifurcation_table_file,
-         "Impaction table for bifurcation_model = \"table\": CSV with columns stokes, angle_deg, probability on a full grid; relative to the case file");
+         "Impaction table for bifurcation_model = \"table\": CSV with columns stokes, angle_deg, probability on a full "
+         "grid; relative to the case file");
   t.check("particles.bifurcation_table", [](const O& o, std::vector<std::string>& p) {
-    if (o.bifurcation_model == BifurcationModel::Table && o.bifurcation_table_file.empty() && o.bifurcation_table.empty())
-      p.push_back("particles.bifurcation_table = \"\": required when particles.bifurcation_model = \"table\" (a CSV file)");
+    if (o.bifurcation_model == BifurcationModel::Table && o.bifurcation_table_file.empty() &&
+        o.bifurcation_table.empty())
+      p.push_back(
+          "particles.bifurcation_table = \"\": required when particles.bifurcation_model = \"table\" (a CSV file)");
   });
   // --- physics
   t.boolean("particles.gravity", &O::gravity, "Sedimentation: gravity (posture direction) with buoyancy");
   t.boolean("particles.brownian", &O::brownian, "Brownian motion of particles up to brownian_max_diameter_um");
   t.real("particles.brownian_max_diameter_um", unit::um, closed(0, 100), &O::brownian_max_diameter,
          "Largest geometric diameter with Brownian motion (DESIGN 3.5: sub-micron particles)");
-  t.boolean("particles.reynolds_correction", &O::reynolds_correction, "Schiller-Naumann drag correction for Re_p > 0.1");
-  t.boolean("particles.interception", &O::interception, "Wall contact when the particle's surface touches the wall (r >= R - d/2)");
+  t.boolean("particles.reynolds_correction", &O::reynolds_correction,
+            "Schiller-Naumann drag correction for Re_p > 0.1");
+  t.boolean("particles.interception", &O::interception,
+            "Wall contact when the particle's surface touches the wall (r >= R - d/2)");
   t.boolean("particles.deposition", &O::deposition, "false: tracer mode, nothing deposits (walls reflect), for checks");
   // The carrier gas (the aerosol stage's too: config/ copies it there).
   t.include(aerosol::air_option_keys(), &O::air);

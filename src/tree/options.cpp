@@ -59,19 +59,22 @@ Table<O> make_table() {
   t.real("tree.right_main_diameter_mm", unit::mm, closed(6, 25), &O::right_main_diameter,
          "Right main bronchus diameter of the template (DESIGN 3.2; adult 14-15 mm)");
   t.real("tree.right_main_length_mm", unit::mm, closed(5, 80), &O::right_main_length,
-         "Target right main bronchus length for placing the carina (adult 20-25 mm); the bronchus ends at the right hilum");
+         "Target right main bronchus length for placing the carina (adult 20-25 mm); the bronchus ends at the right "
+         "hilum");
   t.real("tree.right_main_angle_deg", unit::deg, closed(0, 80), &O::right_main_angle,
          "Target angle of the right main bronchus to the tracheal axis for placing the carina (adult 20-25 deg)");
   t.real("tree.left_main_diameter_mm", unit::mm, closed(6, 25), &O::left_main_diameter,
          "Left main bronchus diameter of the template (DESIGN 3.2; adult 12-13 mm)");
-  t.real("tree.left_main_length_mm", unit::mm, closed(5, 100), &O::left_main_length,
-         "Target left main bronchus length for placing the carina (adult 45-50 mm); the bronchus ends at the left hilum");
+  t.real(
+      "tree.left_main_length_mm", unit::mm, closed(5, 100), &O::left_main_length,
+      "Target left main bronchus length for placing the carina (adult 45-50 mm); the bronchus ends at the left hilum");
   t.real("tree.left_main_angle_deg", unit::deg, closed(0, 80), &O::left_main_angle,
          "Target angle of the left main bronchus to the tracheal axis for placing the carina (adult 40-45 deg)");
   for (int l = 0; l < geometry::kLobeCount; ++l) {
     const std::string lobe(geometry::kLobeNames[l]);
-    t.integer("tree.segments_" + lobe, 1, 8, [l](auto& o) -> auto& { return o.segments[l]; },
-              "Segmental bronchi of the " + lobe + " in the template (Boyden 1955 bronchopulmonary segments)");
+    t.integer(
+        "tree.segments_" + lobe, 1, 8, [l](auto& o) -> auto& { return o.segments[l]; },
+        "Segmental bronchi of the " + lobe + " in the template (Boyden 1955 bronchopulmonary segments)");
   }
   // --- imported central airways ---
   t.text("tree.central_airways", &O::central_airways,

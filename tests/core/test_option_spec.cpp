@@ -121,7 +121,8 @@ TEST(OptionSpec, ValidateNamesEveryKeyOutOfRangeInItsUnit) {
     t.validate(d, "demo");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("invalid demo options (5 problems):\n  demo.volume_mL = 7000", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("invalid demo options (5 problems):\n  demo.volume_mL = 7000", 0), 0u)
+        << e.what();
   }
 }
 

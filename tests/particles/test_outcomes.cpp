@@ -26,10 +26,11 @@ TEST(OutcomeRecord, VisitsEveryArrayOnceAndCountsItsBytes) {
   EXPECT_EQ(seen.size(), OutcomeRecord::field_count);
   EXPECT_EQ(bytes, n * OutcomeRecord::item_bytes);
   // Every array of the struct is in the record (the static_assert in outcomes.hpp guards new ones).
-  for (const void* a : {static_cast<const void*>(&o.fate), static_cast<const void*>(&o.diameter), static_cast<const void*>(&o.mass),
-                        static_cast<const void*>(&o.seed_time), static_cast<const void*>(&o.end_time),
-                        static_cast<const void*>(&o.airway), static_cast<const void*>(&o.generation),
-                        static_cast<const void*>(&o.cluster), static_cast<const void*>(&o.voxel), static_cast<const void*>(&o.position)})
+  for (const void* a : {static_cast<const void*>(&o.fate), static_cast<const void*>(&o.diameter),
+                        static_cast<const void*>(&o.mass), static_cast<const void*>(&o.seed_time),
+                        static_cast<const void*>(&o.end_time), static_cast<const void*>(&o.airway),
+                        static_cast<const void*>(&o.generation), static_cast<const void*>(&o.cluster),
+                        static_cast<const void*>(&o.voxel), static_cast<const void*>(&o.position)})
     EXPECT_EQ(seen.count(a), 1u);
 }
 

@@ -1,13 +1,13 @@
-#include "config/load.hpp"
-
-#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <functional>
+#include "config/load.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <map>
 #include <sstream>
 #include <toml++/toml.h>
@@ -24,60 +24,13 @@ std::string format_number(double v) {
   return fmt::format("{}", v);
 }
 
-/// A TOML basic string holding `s` (quotes, backslashes and control characters escaped).
-std::string toml_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '"' || c == '\\') out += {'\\', ch};
-    else if (c == '\n') out += "\\n";
-    else if (c == '\t') out += "\\t";
-    else if (c < 0x20 || c == 0x7f) out += fmt::format("\\u{:04X}", unsigned(c));
-    else out += ch;
-  }
-  return out + "\"";
-}
-
-std::string value_text(const Value& v) {
-  return std::visit(
-      [](const auto& x) -> std::string {
-        using T = std::decay_t<decltype(x)>;
-        if constexpr (std::is_same_v<T, std::string>) return toml_string(x);
-        else if constexpr (std::is_same_v<T, bool>) return x ? "true" : "false";
-        else if constexpr (std::is_same_v<T, double>) return format_number(x);
-        else return fmt::format("{}", x);
-      },
-      v);
-}
-
-std::string range_text(const KeySpec& k) {
-  switch (k.type) {
-    case KeyType::Real:
-    case KeyType::Integer: {
-      const bool int_type = k.type == KeyType::Integer;
-      auto num = [&](double x) { return int_type ? fmt::format("{}", std::int64_t(x)) : fmt::format("{}", x); };
-      std::string lo = std::isinf(k.min) ? "(-inf" : (k.min_exclusive ? "(" : "[") + num(k.min);
-      std::string hi = std::isinf(k.max) ? "inf)" : num(k.max) + (k.max_exclusive ? ")" : "]");
-      return lo + ", " + hi;
-    }
-    case KeyType::Boolean: return "true or false";
-    case KeyType::String: return "text";
-    case KeyType::Choice: {
-      std::string s = "one of ";
-      for (std::size_t i = 0; i < k.choices.size(); ++i) s += (i ? ", " : "") + fmt::format("\"{}\"", k.choices[i]);
-      return s;
-    }
-  }
-  return "";
-}
-
-std::string type_name(KeyType t) {
+std::string type_name(Kind t) {
   switch (t) {
-    case KeyType::Real: return "number";
-    case KeyType::Integer: return "integer";
-    case KeyType::Boolean: return "boolean";
-    case KeyType::String: return "string";
-    case KeyType::Choice: return "choice";
+    case Kind::Real: return "number";
+    case Kind::Integer: return "integer";
+    case Kind::Boolean: return "boolean";
+    case Kind::String: return "string";
+    case Kind::Choice: return "choice";
   }
   return "";
 }
@@ -124,55 +77,44 @@ std::string node_text(const toml::node& n) {
 }
 
 /// Convert a TOML node to the key's value type; empty optional and a reason on mismatch.
-std::optional<Value> convert(const KeySpec& k, const toml::node& n, std::string& reason) {
-  switch (k.type) {
-    case KeyType::Real:
+std::optional<Value> convert(const CaseKey& k, const toml::node& n, std::string& reason) {
+  switch (k.kind) {
+    case Kind::Real:
       if (n.is_floating_point() || n.is_integer()) {
         const double x = *n.value<double>();
         if (!std::isfinite(x)) { reason = "must be a finite number"; return std::nullopt; }
         return Value{x};
       }
       break;
-    case KeyType::Integer:
+    case Kind::Integer:
       if (n.is_integer()) return Value{*n.value<std::int64_t>()};
       break;
-    case KeyType::Boolean:
+    case Kind::Boolean:
       if (n.is_boolean()) return Value{*n.value<bool>()};
       break;
-    case KeyType::String:
-    case KeyType::Choice:
+    case Kind::String:
+    case Kind::Choice:
       if (n.is_string()) return Value{*n.value<std::string>()};
       break;
   }
-  reason = fmt::format("expected a {}", type_name(k.type));
+  reason = fmt::format("expected a {}", type_name(k.kind));
   return std::nullopt;
 }
 
-bool in_range(const KeySpec& k, const Value& v, std::string& reason) {
-  if (k.type == KeyType::Integer) {
-    // Compare as integers: above 2^53 a double cannot tell 2^62 + 1 from 2^62. The bounds of an
-    // integer key are integers, exact in a double; +-inf and anything beyond int64 mean no bound.
-    const std::int64_t x = std::get<std::int64_t>(v);
-    auto below_min = [&] { return k.min > -9.2e18 && (k.min_exclusive ? x <= std::int64_t(k.min) : x < std::int64_t(k.min)); };
-    auto above_max = [&] { return k.max < 9.2e18 && (k.max_exclusive ? x >= std::int64_t(k.max) : x > std::int64_t(k.max)); };
-    if (below_min() || above_max()) { reason = "outside the valid range"; return false; }
-    return true;
+bool in_range(const CaseKey& k, const Value& v, std::string& reason) {
+  if (k.kind == Kind::Real && !k.range.contains(std::get<double>(v))) {
+    reason = "outside the valid range";
+    return false;
   }
-  if (k.type == KeyType::Real) {
-    const double x = std::get<double>(v);
-    const bool lo_ok = k.min_exclusive ? x > k.min : x >= k.min;
-    const bool hi_ok = k.max_exclusive ? x < k.max : x <= k.max;
-    if (!lo_ok || !hi_ok) { reason = "outside the valid range"; return false; }
+  if (k.kind == Kind::Integer) {
+    const auto i = std::get<std::int64_t>(v);
+    if (i < k.int_lo || i > k.int_hi) { reason = "outside the valid range"; return false; }
   }
-  if (k.type == KeyType::Choice) {
+  if (k.kind == Kind::Choice) {
     const auto& s = std::get<std::string>(v);
     if (std::find(k.choices.begin(), k.choices.end(), s) == k.choices.end()) { reason = "not a valid choice"; return false; }
   }
   return true;
-}
-
-std::string bounds_text(const KeySpec& k) {
-  return k.unit.empty() || k.type != KeyType::Real ? range_text(k) : range_text(k) + ", " + k.unit;
 }
 
 nlohmann::json value_json(const Value& v) {
@@ -188,19 +130,6 @@ void set_json(nlohmann::json& root, const std::string& dotted, nlohmann::json va
     node = &(*node)[dotted.substr(start, dot - start)];
     start = dot + 1;
   }
-}
-
-/// Strip a trailing unit suffix from a key for the SI view ("tidal_volume_mL" -> "tidal_volume").
-std::string si_key(const KeySpec& k) {
-  if (k.unit.empty() || k.type != KeyType::Real) return k.key;
-  const auto us = k.key.rfind('_');
-  return us == std::string::npos ? k.key : k.key.substr(0, us);
-}
-
-CaseConfig apply_defaults(std::map<std::string, Value>& values) {
-  CaseConfig c;
-  for (const auto& k : case_schema().keys) values[k.key] = k.default_value;
-  return c;
 }
 
 }  // namespace
@@ -263,11 +192,11 @@ std::string suggest_key(const std::string& unknown) {
   std::size_t best_d = std::string::npos;
   for (const auto& k : case_schema().keys) {
     // Compare both the full key and the last component, so a misspelt leaf in the wrong section is found.
-    std::size_t d = edit_distance(unknown, k.key);
-    const auto leaf = k.key.substr(k.key.rfind('.') + 1);
+    std::size_t d = edit_distance(unknown, k.name);
+    const auto leaf = k.name.substr(k.name.rfind('.') + 1);
     const auto uleaf = unknown.substr(unknown.rfind('.') + 1);
     d = std::min(d, edit_distance(uleaf, leaf) + 2);
-    if (d < best_d) { best_d = d; best = k.key; }
+    if (d < best_d) { best_d = d; best = k.name; }
   }
   const std::size_t limit = std::max<std::size_t>(3, unknown.size() / 3);
   return best_d <= limit ? best : "";
@@ -275,15 +204,16 @@ std::string suggest_key(const std::string& unknown) {
 
 CaseConfig load_case_text(const std::string& toml_text, const std::string& file_name,
                           const std::vector<std::string>& overrides) {
-  const Schema& schema = case_schema();
+  const CaseTable& schema = case_schema();
   std::vector<std::string> problems;
   std::map<std::string, Value> values;
   std::map<std::string, std::string> where;  // key -> location of the value
-  CaseConfig cfg = apply_defaults(values);
+  CaseConfig cfg = default_options();
+  for (const auto& k : schema.keys) values[k.name] = k.default_value(cfg);
 
   toml::table root;
-  check_toml_nesting(toml_text, file_name);  // toml++ recurses once per level: bound the depth before parsing
   try {
+    check_toml_nesting(toml_text, file_name);  // toml++ recurses once per level: bound the depth before parsing
     root = toml::parse(toml_text, file_name);
   } catch (const toml::parse_error& e) {
     throw InputError(fmt::format("{}:{}: cannot parse TOML: {}", file_name, e.source().begin.line, e.description()));
@@ -303,8 +233,8 @@ CaseConfig load_case_text(const std::string& toml_text, const std::string& file_
     std::string key = o.substr(0, eq), text = o.substr(eq + 1);
     key.erase(key.find_last_not_of(" \t") + 1);
     toml::table t;
-    check_toml_nesting(text, "--set " + key);
     try {
+      check_toml_nesting(text, "--set " + key);
       t = toml::parse("v = " + text);
     } catch (const toml::parse_error&) {
       t = toml::table{{"v", text}};
@@ -314,7 +244,7 @@ CaseConfig load_case_text(const std::string& toml_text, const std::string& file_
   }
 
   for (const auto& e : entries) {
-    const KeySpec* k = schema.find(e.key);
+    const CaseKey* k = schema.find(e.key);
     if (!k) {
       const auto s = suggest_key(e.key);
       problems.push_back(fmt::format("{}: {} = {}: unknown key{}", e.location, e.key, node_text(*e.node),
@@ -324,30 +254,30 @@ CaseConfig load_case_text(const std::string& toml_text, const std::string& file_
     std::string reason;
     auto v = convert(*k, *e.node, reason);
     if (!v) {
-      problems.push_back(fmt::format("{}: {} = {}: {} ({})", e.location, e.key, node_text(*e.node), reason, bounds_text(*k)));
+      problems.push_back(fmt::format("{}: {} = {}: {} ({})", e.location, e.key, node_text(*e.node), reason, k->bounds_text()));
       continue;
     }
     if (!in_range(*k, *v, reason)) {
-      problems.push_back(fmt::format("{}: {} = {}: {} ({})", e.location, e.key, node_text(*e.node), reason, bounds_text(*k)));
+      problems.push_back(fmt::format("{}: {} = {}: {} ({})", e.location, e.key, node_text(*e.node), reason, k->bounds_text()));
       continue;
     }
     values[e.key] = *v;
     where[e.key] = e.location;
   }
 
+  for (const auto& k : schema.keys) k.set(cfg, values[k.name]);
+  link_stages(cfg);
   nlohmann::json as_written = nlohmann::json::object(), si = nlohmann::json::object();
   for (const auto& k : schema.keys) {
-    const Value& v = values[k.key];
-    k.apply(cfg, v);
-    set_json(as_written, k.key, value_json(v));
-    if (k.type == KeyType::Real) set_json(si, si_key(k), std::get<double>(v) * k.si_factor);
-    else set_json(si, k.key, value_json(v));
+    set_json(as_written, k.name, value_json(values[k.name]));
+    // SI: the members as stored (a write-only key's member is reported by the key that owns it).
+    if (k.get) set_json(si, k.si_name(), value_json(k.kind == Kind::Choice ? k.value_in_unit(cfg) : k.get(cfg)));
   }
 
   if (problems.empty()) {
     for (const auto& c : schema.checks) {
       std::vector<std::string> msgs;
-      c.check(cfg, msgs);
+      c.run(cfg, msgs);
       for (const auto& m : msgs) {
         const auto it = where.find(c.key);
         problems.push_back(fmt::format("{}: {}", it == where.end() ? file_name : it->second, m));
@@ -394,44 +324,23 @@ CaseConfig default_case() { return load_case_text("", "<default case>"); }
 
 namespace {
 
-/// The value of key `k` as it appears in `as_written` (converted to the key's type).
-Value written_value(const KeySpec& k, const nlohmann::json& as_written) {
-  const nlohmann::json* node = &as_written;
-  std::size_t start = 0;
-  while (true) {
-    const auto dot = k.key.find('.', start);
-    const auto part = k.key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    LD_ASSERT(node->is_object() && node->contains(part), "key {} missing from the resolved case", k.key);
-    node = &(*node)[part];
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  switch (k.type) {
-    case KeyType::Real: return node->get<double>();
-    case KeyType::Integer: return node->get<std::int64_t>();
-    case KeyType::Boolean: return node->get<bool>();
-    case KeyType::String:
-    case KeyType::Choice: return node->get<std::string>();
-  }
-  return k.default_value;
-}
-
-std::string toml_text(const std::string& header, const std::function<Value(const KeySpec&)>& value_of) {
-  const Schema& schema = case_schema();
+/// A case file of every key, grouped by table, each with its doc and bounds; `value_of` gives the value.
+std::string toml_text(const std::string& header, const std::function<spec::Value(const CaseKey&)>& value_of) {
+  const CaseTable& schema = case_schema();
   std::string out = header;
   // Group keys by their table (all but the last component), tables in order of first appearance,
   // since TOML forbids reopening a table.
   std::vector<std::string> tables;
   for (const auto& k : schema.keys) {
-    const auto table = k.key.substr(0, k.key.rfind('.'));
+    const auto table = k.name.substr(0, k.name.rfind('.'));
     if (std::find(tables.begin(), tables.end(), table) == tables.end()) tables.push_back(table);
   }
   for (const auto& table : tables) {
     out += fmt::format("\n[{}]\n", table);
     for (const auto& k : schema.keys) {
-      const auto dot = k.key.rfind('.');
-      if (k.key.substr(0, dot) != table) continue;
-      out += fmt::format("# {} ({})\n{} = {}\n", k.doc, bounds_text(k), k.key.substr(dot + 1), value_text(value_of(k)));
+      const auto dot = k.name.rfind('.');
+      if (k.name.substr(0, dot) != table) continue;
+      out += fmt::format("# {} ({})\n{} = {}\n", k.doc, k.bounds_text(), k.name.substr(dot + 1), spec::value_text(value_of(k)));
     }
   }
   return out;
@@ -440,11 +349,12 @@ std::string toml_text(const std::string& header, const std::function<Value(const
 }  // namespace
 
 std::string default_case_toml() {
+  const CaseConfig& defaults = default_options();
   return toml_text(
       "# lungdose case file: every key with its default value.\n"
       "# Values are in the unit their key names; ranges are inclusive unless shown with ( ).\n"
       "# Reference of every key: docs/config.md (`lungdose config --markdown`).\n",
-      [](const KeySpec& k) { return k.default_value; });
+      [&defaults](const CaseKey& k) { return k.default_value(defaults); });
 }
 
 std::string case_toml(const CaseConfig& cfg) {
@@ -453,51 +363,59 @@ std::string case_toml(const CaseConfig& cfg) {
                   "# Values are in the unit their key names; ranges are inclusive unless shown with ( ).\n"
                   "# Reference of every key: docs/config.md (`lungdose config --markdown`).\n",
                   cfg.source_file.empty() ? "<default case>" : cfg.source_file),
-      [&cfg](const KeySpec& k) { return written_value(k, cfg.as_written); });
+      [&cfg](const CaseKey& k) { return k.value_in_unit(cfg); });
 }
 
 nlohmann::json schema_json() {
+  const CaseConfig& defaults = default_options();
   nlohmann::json out = nlohmann::json::array();
   for (const auto& k : case_schema().keys) {
-    auto bound = [&k](double x) {
-      if (std::isinf(x)) return nlohmann::json(nullptr);
-      return k.type == KeyType::Integer ? nlohmann::json(std::int64_t(x)) : nlohmann::json(x);
-    };
-    const bool numeric = k.type == KeyType::Real || k.type == KeyType::Integer;
-    out.push_back({{"key", k.key},
-                   {"section", k.key.substr(0, k.key.find('.'))},
-                   {"type", type_name(k.type)},
-                   {"unit", k.unit},
-                   {"min", numeric ? bound(k.min) : nlohmann::json(nullptr)},
-                   {"max", numeric ? bound(k.max) : nlohmann::json(nullptr)},
-                   {"min_exclusive", k.min_exclusive},
-                   {"max_exclusive", k.max_exclusive},
+    nlohmann::json lo = nullptr, hi = nullptr;
+    bool lo_open = false, hi_open = false;
+    if (k.kind == spec::Kind::Real) {
+      if (std::isfinite(k.range.lo)) lo = k.range.lo;
+      if (std::isfinite(k.range.hi)) hi = k.range.hi;
+      lo_open = k.range.lo_open, hi_open = k.range.hi_open;
+    } else if (k.kind == spec::Kind::Integer) {
+      lo = k.int_lo, hi = k.int_hi;
+    }
+    out.push_back({{"key", k.name},
+                   {"section", k.name.substr(0, k.name.find('.'))},
+                   {"type", type_name(k.kind)},
+                   {"unit", std::string(k.unit.symbol)},
+                   {"min", lo},
+                   {"max", hi},
+                   {"min_exclusive", lo_open},
+                   {"max_exclusive", hi_open},
                    {"choices", k.choices},
-                   {"default", value_json(k.default_value)},
-                   {"range", range_text(k)},
+                   {"default", value_json(k.default_value(defaults))},
+                   {"range", k.range_text()},
                    {"doc", k.doc}});
   }
   return out;
 }
 
 std::string schema_markdown() {
-  const Schema& schema = case_schema();
+  const CaseTable& schema = case_schema();
+  const CaseConfig& defaults = default_options();
   std::string out =
       "# Case file reference\n\n"
-      "Generated by `lungdose config --markdown` from the schema in `src/config/schema_*.cpp`; do not edit by "
-      "hand (a test fails when this file is stale).\n\n"
+      "Generated by `lungdose config --markdown` from the key tables declared next to each stage's options "
+      "(`src/<stage>/options.cpp`; [run] in `src/config/schema.cpp`); do not edit by hand (a test fails when this "
+      "file is stale).\n\n"
       "A case file is TOML. Every key is optional; a missing key takes its default. Values are in the unit "
       "their key names (`tidal_volume_mL` in millilitres) and are converted to SI on reading. Any key can be "
       "overridden on the command line with `--set KEY=VALUE`. `lungdose config --default` prints a complete "
       "case with every default.\n";
-  for (const auto& sec : schema.sections()) {
+  for (const auto& sec : sections(schema)) {
     out += fmt::format("\n## [{}]\n\n| key | type | unit | valid range | default | description |\n|---|---|---|---|---|---|\n", sec);
     for (const auto& k : schema.keys) {
-      if (k.key.substr(0, k.key.find('.')) != sec) continue;
-      std::string range = range_text(k);
+      if (k.name.substr(0, k.name.find('.')) != sec) continue;
+      std::string range = k.range_text();
       std::replace(range.begin(), range.end(), '|', '/');
-      out += fmt::format("| `{}` | {} | {} | {} | `{}` | {} |\n", k.key, type_name(k.type), k.unit.empty() ? "-" : k.unit,
-                         range, value_text(k.default_value), k.doc);
+      out += fmt::format("| `{}` | {} | {} | {} | `{}` | {} |\n", k.name, type_name(k.kind),
+                         k.unit.symbol.empty() ? "-" : std::string(k.unit.symbol), range,
+                         spec::value_text(k.default_value(defaults)), k.doc);
     }
   }
   return out;

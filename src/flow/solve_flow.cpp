@@ -17,14 +17,13 @@
 #include "core/units.hpp"
 #include "flow/breathing.hpp"
 #include "flow/solver.hpp"
+#include "geometry/lobe.hpp"
 
 namespace lungdose::flow {
 
 using namespace units;
 
 namespace {
-
-constexpr const char* kLobeNames[5] = {"RUL", "RML", "RLL", "LUL", "LLL"};
 
 /// Solver steps of one phase of length `len`: equal steps no longer than dt. In double, so that an
 /// absurd ratio cannot overflow an integer; estimate_flow_memory bounds it before a grid is built.
@@ -360,8 +359,8 @@ nlohmann::json flow_summary_json(const FlowSolution& sol, const FlowReport& r) {
   j["pleural_pressure_range_cmH2O"] = {s.min_pleural_pressure / kCmH2O, s.max_pleural_pressure / kCmH2O};
   j["time_constants_s"] = {{"tissue", s.tissue_time_constant}, {"respiratory_system", s.respiratory_time_constant}};
   for (int l = 0; l < 5; ++l) {
-    j["lobe_tidal_share"][kLobeNames[l]] = s.lobe_tidal_share[l];
-    j["lobe_volume_share"][kLobeNames[l]] = s.lobe_volume_share[l];
+    j["lobe_tidal_share"][std::string(geometry::kLobeNames[l])] = s.lobe_tidal_share[l];
+    j["lobe_volume_share"][std::string(geometry::kLobeNames[l])] = s.lobe_volume_share[l];
   }
   j["ventilation_by_height_decile"] = json::array();
   for (double v : s.ventilation_by_height_decile) j["ventilation_by_height_decile"].push_back(finite_or_null(v));

@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <filesystem>
 #include <limits>
+#include <map>
 
 #include "core/error.hpp"
 #include "core/progress.hpp"
 #include "core/memory.hpp"
 #include "core/units.hpp"
 #include "geometry/image_io.hpp"
+#include "geometry/lobe.hpp"
 #include "geometry/shells.hpp"
 #include "geometry/stl.hpp"
 #include "geometry/synthetic.hpp"
@@ -204,6 +206,7 @@ std::vector<std::uint8_t> basal_peripheral_lower_lobes(const Subject& s) {
 }  // namespace
 
 Subject build_subject(const SubjectOptions& opts) {
+  opts.validate();
   Progress progress("building the subject", 4);  // shown only on a terminal, after 1 s
   Subject s;
   s.name = opts.name;
@@ -213,7 +216,13 @@ Subject build_subject(const SubjectOptions& opts) {
       break;
     case SubjectSource::LabelImage: {
       const auto path = resolve(opts.label_image, opts.case_dir);
-      s.image = opts.label_scheme == LabelScheme::Cip ? read_cip_label_image(path) : read_label_image(path, opts.label_map);
+      if (opts.label_scheme == LabelScheme::Cip) {
+        s.image = read_cip_label_image(path);
+      } else {
+        std::map<std::string, int> labels;
+        for (int l = 0; l < kLobeCount; ++l) labels[std::string(kLobeNames[l])] = opts.label_map[l];
+        s.image = read_label_image(path, labels);
+      }
       s.sources.push_back(path);
       break;
     }

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "core/option_spec.hpp"
 #include "core/units.hpp"
 
 namespace lungdose::particles {
@@ -43,9 +44,8 @@ AcinarModel::AcinarModel(const AcinarOptions& o, const aerosol::AirProperties& a
       impaction_(std::move(impaction)),
       air_density_(air.density),
       air_viscosity_(air.viscosity) {
+  acinar_option_keys().validate(o, "acinus");
   if (o.geometry == AcinarGeometry::HaefeliBleuerWeibel) {
-    LD_CHECK_INPUT(o.generations >= 1 && o.generations <= 20, "particles.acinus.generations = {} is outside [1, 20]",
-                   o.generations);
     const int g = o.generations;
     gen_.resize(std::size_t(g));
     for (int k = 0; k < g; ++k) {

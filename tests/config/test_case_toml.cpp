@@ -30,18 +30,18 @@ TEST(SchemaJson, ListsEveryKeyWithTypeUnitRangeAndDefault) {
   const auto defaults = default_case();
   for (std::size_t i = 0; i < j.size(); ++i) {
     const auto& k = schema.keys[i];
-    EXPECT_EQ(j[i]["key"], k.key);
-    EXPECT_EQ(j[i]["unit"], k.unit);
+    EXPECT_EQ(j[i]["key"], k.name);
+    EXPECT_EQ(j[i]["unit"], std::string(k.unit.symbol));
     EXPECT_EQ(j[i]["doc"], k.doc);
     // The default as listed equals the default case's value as written.
     const nlohmann::json* node = &defaults.as_written;
     std::size_t start = 0;
-    for (auto dot = k.key.find('.'); ; dot = k.key.find('.', start)) {
-      node = &(*node)[k.key.substr(start, dot == std::string::npos ? std::string::npos : dot - start)];
+    for (auto dot = k.name.find('.'); ; dot = k.name.find('.', start)) {
+      node = &(*node)[k.name.substr(start, dot == std::string::npos ? std::string::npos : dot - start)];
       if (dot == std::string::npos) break;
       start = dot + 1;
     }
-    EXPECT_EQ(j[i]["default"], *node) << k.key;
+    EXPECT_EQ(j[i]["default"], *node) << k.name;
   }
   const auto mmad = std::find_if(j.begin(), j.end(), [](const auto& e) { return e["key"] == "aerosol.mmad_um"; });
   ASSERT_NE(mmad, j.end());

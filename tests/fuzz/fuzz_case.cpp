@@ -73,10 +73,10 @@ std::vector<std::string> dictionary() {
                                 "4611686018427387905", "0x7fffffffffffffff", "0b1", "0o7", "1_000", "1979-05-27T07:32:00Z",
                                 "07:32:00", "\xff\xfe", "\xc3\xa9", "a.b.c.d.e.f.g.h"};
   for (const auto& k : lungdose::config::case_schema().keys) {
-    d.push_back(k.key);
-    d.push_back(k.key.substr(k.key.rfind('.') + 1));
+    d.push_back(k.name);
+    d.push_back(k.name.substr(k.name.rfind('.') + 1));
     std::string table(1, '[');  // appended, not "[" + ...: GCC 12 warns (-Wrestrict) on that spelling
-    table.append(k.key, 0, k.key.rfind('.'));
+    table.append(k.name, 0, k.name.rfind('.'));
     table += "]\n";
     d.push_back(std::move(table));
   }

@@ -304,8 +304,10 @@ void dijkstra(const Box& box, const Neighbours& nb, std::int32_t source,
 
 /// The skeleton as a tree of points (after TEASAR, re-rooted at the trachea).
 struct Skeleton {
-  std::vector<Vec3> position;  ///< [m]
-  std::vector<double> radius;  ///< [m]
+  std::vector<Vec3> position;        ///< [m]
+  std::vector<double> radius;        ///< lumen ball radius: largest d in the 3x3x3 neighbourhood [m]
+  std::vector<double> lumen_radius;  ///< area-equivalent radius of the cross-section (step 8) [m]
+  std::vector<std::size_t> voxel;    ///< the point's voxel in the work grid
   std::vector<std::vector<std::int32_t>> adjacent;
   std::vector<std::int32_t> parent;  ///< towards the root, -1 at the root
   std::vector<std::uint8_t> alive;
@@ -403,6 +405,7 @@ std::vector<std::uint8_t> outside_ancestors(const Skeleton& s, const std::vector
 /// A chain's radius and length outside its ancestors' lumen.
 struct ChainShape {
   double radius = 0;          ///< median radius of its outside points; all its points when none is outside
+  double lumen_radius = 0;    ///< the same median of the points' lumen_radius (0 before step 8)
   double outside_length = 0;  ///< summed length of its steps that end outside
   std::int32_t outside_points = 0;
 };
@@ -411,16 +414,30 @@ ChainShape chain_shape(const Skeleton& s, const std::vector<Chain>& chains, std:
   const Chain& c = chains[ci];
   const auto out = outside_ancestors(s, chains, ci);
   ChainShape sh;
-  std::vector<double> r, all;
+  std::vector<double> r, all, lr, lall;
+  const bool measured = !s.lumen_radius.empty();
   for (std::size_t i = c.parent < 0 ? 0 : 1; i < c.nodes.size(); ++i) {
     const double ri = s.radius[std::size_t(c.nodes[i])];
-    all.push_back(ri);
+    const double li = measured ? s.lumen_radius[std::size_t(c.nodes[i])] : 0.0;
+    all.push_back(ri), lall.push_back(li);
     if (!out[i]) continue;
-    r.push_back(ri);
+    r.push_back(ri), lr.push_back(li);
     ++sh.outside_points;
     if (i > 0) sh.outside_length += norm(s.position[std::size_t(c.nodes[i])] - s.position[std::size_t(c.nodes[i - 1])]);
   }
   sh.radius = median(r.empty() ? std::move(all) : std::move(r));
+  // A terminal branch's last radius of length ends at its end face: those cross-sections are cut short by
+  // it (and the path leaves the axis for the face's rim), so they are left out while others remain.
+  if (measured && c.parent >= 0 && c.children.empty() && lr.size() > 1) {
+    std::vector<double> body;
+    double tail = 0;
+    for (std::size_t i = c.nodes.size() - 1; i >= 1; --i) {
+      if (tail >= sh.radius && out[i]) body.push_back(s.lumen_radius[std::size_t(c.nodes[i])]);
+      tail += norm(s.position[std::size_t(c.nodes[i])] - s.position[std::size_t(c.nodes[i - 1])]);
+    }
+    if (!body.empty()) lr = std::move(body);
+  }
+  sh.lumen_radius = median(lr.empty() ? std::move(lall) : std::move(lr));
   return sh;
 }
 
@@ -467,6 +484,105 @@ Vec3 nearest_point_to_lines(const std::vector<Vec3>& c, const std::vector<Vec3>&
     x[k] = det3(m) / det;
   }
   return x;
+}
+
+/// Step 8's radius of every live point of `chains`: sqrt(A / pi), A the cross-section area of its chain's
+/// lumen at p = sum over the chain's voxels 26-connected to p's voxel within (the chain's median ball
+/// radius + 1.5 h) of the axis through p along e, of voxel volume x G(t), G the Gaussian (sigma 0.7 h,
+/// normalised over |t| <= 3 sigma) of the voxel's distance t from p along e; e is the principal direction
+/// of the chain's points within 3 of p. A lattice sum of such a Gaussian is its integral to ~1e-4 for any
+/// direction (the layers of voxel centres across any axis are at most h apart), so A is the lumen's area
+/// and is not quantised as d is (the inscribed ball of a voxelised tube takes the values sqrt(integer)
+/// voxel edges: 2.0 for a radius of 2.33).
+void measure_cross_sections(Skeleton& s, const std::vector<Chain>& chains, const Box& box, const Neighbours& nb) {
+  s.lumen_radius.assign(s.position.size(), 0.0);
+  const Vec3 sp = box.geometry.spacing;
+  const double h = std::min({sp.x, sp.y, sp.z}), sigma = 0.7 * h, half = 3 * sigma;
+  // Gaussian weight along the axis, normalised over |t| <= half.
+  const double norm_w = 1 / (std::sqrt(2 * kPi) * sigma * std::erf(half / (std::sqrt(2.0) * sigma)));
+  const double voxel_volume = sp.x * sp.y * sp.z;
+  // The airway each lumen voxel belongs to: the chain of its nearest site along the lumen (multi-source
+  // Dijkstra over the 26-neighbourhood). The sites are each chain's points outside its ancestors' lumen
+  // balls (all its points when none is), so a cross-section next to a branch point leaves out the
+  // children's and the parent's lumen.
+  const std::size_t n = box.box_of.size();
+  std::vector<std::int32_t> owner(n, -1);
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  {
+    using Item = std::pair<double, std::int32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+    for (std::size_t ci = 0; ci < chains.size(); ++ci) {
+      const Chain& c = chains[ci];
+      const auto out = outside_ancestors(s, chains, ci);
+      const std::size_t first = c.parent < 0 ? 0 : 1;
+      const bool any = std::find(out.begin() + std::ptrdiff_t(first), out.end(), std::uint8_t(1)) != out.end();
+      for (std::size_t i = first; i < c.nodes.size(); ++i) {
+        if (any && !out[i]) continue;
+        const std::int32_t id = box.id[s.voxel[std::size_t(c.nodes[i])]];
+        if (dist[std::size_t(id)] == 0) continue;
+        dist[std::size_t(id)] = 0, owner[std::size_t(id)] = std::int32_t(ci);
+        heap.push({0.0, id});
+      }
+    }
+    while (!heap.empty()) {
+      const auto [du, u] = heap.top();
+      heap.pop();
+      if (du > dist[std::size_t(u)]) continue;
+      const std::size_t bu = box.box_of[std::size_t(u)];
+      for (int e = 0; e < 26; ++e) {
+        const std::int32_t v = box.id[std::size_t(std::ptrdiff_t(bu) + nb.offset[e])];
+        if (v < 0 || du + nb.length[e] >= dist[std::size_t(v)]) continue;
+        dist[std::size_t(v)] = du + nb.length[e], owner[std::size_t(v)] = owner[std::size_t(u)];
+        heap.push({dist[std::size_t(v)], v});
+      }
+    }
+  }
+  std::vector<std::int32_t> stamp(n, -1);
+  std::vector<std::size_t> queue;
+  std::vector<Vec3> pts;
+  for (std::size_t ci = 0; ci < chains.size(); ++ci) {
+    const Chain& c = chains[ci];
+    const double reach = chain_shape(s, chains, ci).radius + 1.5 * h;
+    for (std::size_t i = c.parent < 0 ? 0 : 1; i < c.nodes.size(); ++i) {
+      const std::int32_t p = c.nodes[i];
+      pts.clear();
+      for (std::size_t k = i < 3 ? 0 : i - 3; k <= std::min(i + 3, c.nodes.size() - 1); ++k)
+        pts.push_back(s.position[std::size_t(c.nodes[k])]);
+      Vec3 m;
+      for (const auto& q : pts) m += q;
+      m = m / double(pts.size());
+      const Vec3 e = principal_direction(pts, m);
+      if (norm(e) == 0) {
+        s.lumen_radius[std::size_t(p)] = s.radius[std::size_t(p)];
+        continue;
+      }
+      const Vec3 x0 = s.position[std::size_t(p)];
+      auto axial = [&](std::size_t v) {
+        const auto bc = box.coords(v);
+        const Vec3 dx = box.geometry.position(bc[0], bc[1], bc[2]) - x0;
+        const double t = dot(dx, e);
+        return std::pair<double, bool>{t, std::abs(t) <= half && dot(dx, dx) - t * t <= reach * reach};
+      };
+      double area = 0;
+      queue.assign(1, s.voxel[std::size_t(p)]);
+      stamp[std::size_t(box.id[queue[0]])] = p;
+      while (!queue.empty()) {
+        const std::size_t v = queue.back();
+        queue.pop_back();
+        const double t = axial(v).first;
+        area += norm_w * std::exp(-0.5 * t * t / (sigma * sigma)) * voxel_volume;
+        for (int k = 0; k < 26; ++k) {
+          const std::size_t w = std::size_t(std::ptrdiff_t(v) + nb.offset[k]);
+          const std::int32_t cw = box.id[w];
+          if (cw < 0 || stamp[std::size_t(cw)] == p || owner[std::size_t(cw)] != std::int32_t(ci) || !axial(w).second)
+            continue;
+          stamp[std::size_t(cw)] = p;
+          queue.push_back(w);
+        }
+      }
+      s.lumen_radius[std::size_t(p)] = std::sqrt(area / kPi);
+    }
+  }
 }
 
 void kill_chain_after(Skeleton& s, const Chain& c, std::size_t keep) {
@@ -570,6 +686,7 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
       if (v >= 0) r = std::max(r, double(d[std::size_t(v)]));
     }
     s.radius.push_back(r);
+    s.voxel.push_back(box.box_of[std::size_t(c)]);
     s.adjacent.emplace_back();
   };
   auto invalidate_around = [&](std::int32_t c) {
@@ -696,14 +813,15 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
     if (changed) s.orient(s.root);
   }
 
-  // 8. Reliable depth.
+  // 8. Reliable depth, on the radii of the cross-sections.
   {
     const auto chains = chains_of(s);
+    measure_cross_sections(s, chains, box, nb);
     std::vector<std::uint8_t> keep(chains.size(), 0);
     for (std::size_t i = 0; i < chains.size(); ++i) {
       const auto& c = chains[i];
       const bool parent_kept = c.parent < 0 || keep[std::size_t(c.parent)];
-      keep[i] = parent_kept && (c.parent < 0 || chain_shape(s, chains, i).radius >= rep.cut_radius);
+      keep[i] = parent_kept && (c.parent < 0 || chain_shape(s, chains, i).lumen_radius >= rep.cut_radius);
       if (!keep[i]) {
         kill_chain_after(s, c, 1);  // its subtree goes too: its chains are not kept either
         if (parent_kept) ++rep.branches_cut;
@@ -770,9 +888,12 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
       m = m / double(pts.size());
       const Vec3 e = principal_direction(pts, m);
       // Weight: the span of the points along the line, relative to the junction radius (a short fit
-      // has an uncertain direction).
+      // has an uncertain direction). A span under 4 voxel edges is left out: the path's half-voxel
+      // steps leave its direction uncertain by more than ~1/8 rad, and along the other lines it would
+      // still place the point alone, however small its weight.
       double lo = 0, hi = 0;
       for (const auto& p : pts) lo = std::min(lo, dot(p - m, e)), hi = std::max(hi, dot(p - m, e));
+      if (hi - lo < 4 * h_min) return;
       weight.push_back((hi - lo) / rj);
       if (norm(e) > 0)
         centre.push_back(m), direction.push_back(e);
@@ -790,8 +911,14 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
     for (std::int32_t k : c.children) {
       const auto& ck = chains[std::size_t(k)];
       pts.clear();
+      // A terminal branch's path ends at the farthest voxel of its end, on the rim of a flat end face: its
+      // last radius of length leaves the axis and is left out of the fit.
+      std::size_t end = ck.nodes.size();
+      if (ck.children.empty())
+        for (double tail = 0; end > 2 && tail < shape[std::size_t(k)].radius; --end)
+          tail += norm(s.position[std::size_t(ck.nodes[end - 1])] - s.position[std::size_t(ck.nodes[end - 2])]);
       double along = 0;
-      for (std::size_t i = 1; i < ck.nodes.size(); ++i) {
+      for (std::size_t i = 1; i < end; ++i) {
         if (!outside[std::size_t(k)][i]) continue;
         if (!pts.empty()) along += norm(s.position[std::size_t(ck.nodes[i])] - pts.back());
         if (along > 4 * shape[std::size_t(k)].radius) break;
@@ -813,7 +940,7 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
   auto emit = [&](std::int32_t p) {
     out_id[std::size_t(p)] = std::int32_t(graph.point.size());
     graph.point.push_back(s.position[std::size_t(p)]);
-    graph.radius.push_back(s.radius[std::size_t(p)]);
+    graph.radius.push_back(s.lumen_radius[std::size_t(p)]);
   };
   for (std::size_t ci = 0; ci < chains.size(); ++ci) {
     const auto& c = chains[ci];
@@ -823,7 +950,7 @@ CentrelineGraph airway_mask_centrelines(const std::vector<std::uint8_t>& lumen, 
     b.proximal = s.position[std::size_t(c.nodes.front())];
     b.distal = s.position[std::size_t(c.nodes.back())];
     b.length = chain_length(s, c);
-    b.radius = shape[ci].radius;
+    b.radius = shape[ci].lumen_radius;
     b.points = std::int32_t(c.nodes.size()) - (c.parent < 0 ? 0 : 1);
     rep.branches.push_back(b);
     if (c.parent < 0) emit(c.nodes[0]), graph.root = 0;

@@ -22,10 +22,10 @@
 ///     earlier path's tube), where it joins that path's nearest point; every voxel within
 ///     invalidation_scale x d + invalidation_offset x h of each new path point becomes invalid (its tube).
 ///     Repeat until no voxel is valid. The paths form a tree.
-///  4. Radii: a point's radius is the largest d among its voxel and its 26 neighbours (the skeleton voxel
-///     lies up to half a voxel off the lumen's axis, which lowers d by as much; measured on voxelised
-///     cylinders of 2.3-15 voxels radius: within 6.6 %, where d of the skeleton voxel alone gave up to 14 %
-///     too little).
+///  4. Lumen balls: a point's ball radius is the largest d among its voxel and its 26 neighbours (the
+///     skeleton voxel lies up to half a voxel off the lumen's axis, which lowers d by as much). It decides
+///     which points lie inside a parent's lumen (steps 6, 7, 10); it is not the airway's radius: d takes
+///     the values sqrt(integer) voxel edges, so a tube of 2.33 voxels radius gives 2.0 (-14 %).
 ///  5. Trachea: among the skeleton's end points, the one whose end branch (up to the first branch point)
 ///     has the largest median radius; ends within 10 % of it tie and the most superior (LPS +z) wins.
 ///     The tree is re-rooted there. A branch is a chain of points between branch points or ends.
@@ -34,10 +34,20 @@
 ///     left (a branch point left with one child joins its two branches).
 ///  7. Junctions: an inner branch with no point outside its ancestors' lumen balls is two branch points in
 ///     one lumen: it is contracted, its children start from its branch point (a trifurcation or more).
-///  8. Reliable depth: a branch is kept when its radius is at least cut_radius_voxels voxel edges (the
+///  8. Radii, from cross-sections: each lumen voxel belongs to the branch of its nearest skeleton point
+///     along the lumen (multi-source Dijkstra from the branches' points outside their ancestors' lumen
+///     balls). A point's radius is sqrt(A / pi), A = the cross-section area of its branch's lumen: the
+///     voxels of that branch 26-connected to the point's voxel within (ball radius median of the branch +
+///     1.5 h) of the axis through the point along the local direction (principal axis of the 7 chain
+///     points around it), each weighted by a Gaussian of its distance t along the axis (sigma = 0.7 h,
+///     |t| <= 3 sigma) and by the voxel volume. Summed over the lattice such a Gaussian gives the slab's
+///     volume to ~1e-4 for any axis direction (layers of voxel centres are at most h apart), so A is not
+///     quantised as d is. A branch's radius is the median over its points outside its ancestors' lumen
+///     balls (all its points when there is none; a terminal's last radius of length is left out while
+///     others remain: its sections are cut by the end face); the root branch uses all its points.
+///     Reliable depth: a branch is kept when its radius is at least cut_radius_voxels voxel edges (the
 ///     geometric mean edge of the mask, cbrt of its voxel volume) and its parent is kept; smaller branches
-///     and everything below them are cut. A branch's radius is the median radius of its points outside its
-///     ancestors' lumen balls (all its points when there is none); the root branch uses all its points.
+///     and everything below them are cut.
 ///  9. Lungs (when a lobe image on the mask's grid is given): the largest component must have a voxel in
 ///     a lobe (else InputError naming the file); a terminal branch is trimmed back to its last point
 ///     inside a lobe, or removed when it has none (repeated), so every terminal ends in the lungs.
@@ -45,17 +55,19 @@
 ///     each branch point moves to the point nearest, in weighted least squares, to the axes next to it:
 ///     lines fitted (principal axis) to the parent's points within 4 of its radii before the junction
 ///     (outside the junction's own lumen ball) and to each child's first points outside its ancestors'
-///     lumen balls (4 of its radii), each weighted by its span; a weak pull toward the junction keeps the
-///     point defined when the axes are parallel. Kept in place when that point is farther than twice
-///     the junction's radius.
+///     lumen balls (4 of its radii; a terminal child's last radius of length is left out: a path to a flat
+///     end runs to the end face's rim), each weighted by its span; a line spanning under 4 voxel edges
+///     is left out (its direction is uncertain by over ~1/8 rad, yet along the other lines it alone would
+///     place the point); a weak pull toward the junction keeps the point defined when the axes are
+///     parallel. Kept in place when that point is farther than twice the junction's radius.
 ///  The graph holds the remaining points (voxel centres, LPS metres, through the grid's direction; branch
-///  points as moved) with their radii, one segment per link; a child branch's points inside its
+///  points as moved) with their cross-section radii (step 8), one segment per link; a child branch's points inside its
 ///  ancestors' lumen balls are left out (their radius measures the parent), its first point outside
 ///  joins the branch point directly. root = the tracheal end.
 ///  Measured (tests/tree/test_airway_mask.cpp): the central airway template of the synthetic adult (35
 ///  airways, radii 1.4-9 mm) voxelised at 0.6 mm comes back with all 35 airways and 17 bifurcations,
-///  branch points within 1 voxel and radii within 6.6 %; at 0.6 x 0.6 x 1.8 mm, down to the cut radius,
-///  branch points within 1.3 mm, radii -20 % to -1 %.
+///  branch points within 0.87 voxels and radii -3.9 % to +1.8 %; at 0.6 x 0.6 x 1.8 mm, airways of 2 mm
+///  radius or more: branch points within 1.3 mm, radii -8.2 % to +0.4 %.
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -98,7 +110,7 @@ struct AirwayMaskBranch {
   std::int32_t generation = 0;  ///< 0 = the trachea, +1 per branching
   Vec3 proximal, distal;        ///< [m], LPS: branch point (or tracheal end) and distal end
   double length = 0;            ///< along the skeleton [m]
-  double radius = 0;            ///< median radius of its points outside its ancestors' lumen balls [m]
+  double radius = 0;            ///< median cross-section radius of its points outside its ancestors' lumen balls [m]
   std::int32_t points = 0;      ///< skeleton points of the branch, its proximal branch point excluded
 };
 

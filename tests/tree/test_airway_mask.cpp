@@ -152,9 +152,10 @@ TEST(DistanceMap, MatchesBruteForceWithAnisotropicSpacing) {
 }
 
 // (a) The template of the synthetic adult (35 airways, 17 bifurcations, radii 1.4-9 mm) voxelised at
-// 0.6 mm. Tolerances: branch points within 2 voxels, radii within 10 % (the targets). Measured:
-// branch points within 1.6 voxels, radii within 6.6 % (the thinnest airways, 2.3 voxels in radius, are
-// the worst: the distance map is quantised to voxel centres).
+// 0.6 mm. Tolerances: branch points within 2 voxels, radii within 10 % (the targets). Measured
+// (printed): branch points within 0.87 voxels, radii -3.9 % to +1.8 %, the thinnest airways (2.33
+// voxels in radius) included: radii come from cross-section areas, not from the distance map, which is
+// quantised to sqrt(integer) voxels (2.0 for them, -14 %).
 TEST(AirwayMask, TemplateTreeVoxelisedAt06mmIsRecovered) {
   const auto& ca = adult_template();
   const double h = 0.6e-3;
@@ -169,15 +170,21 @@ TEST(AirwayMask, TemplateTreeVoxelisedAt06mmIsRecovered) {
   EXPECT_EQ(rep.branches_cut, 0);
   const auto match = match_branches(ca, rep);
   std::vector<std::int32_t> used(rep.branches.size(), 0);
+  double worst_point = 0, low = 0, high = 0;
   for (std::int32_t a = 0; a < ca.airway_count(); ++a) {
     ASSERT_GE(match[a], 0) << ca.name[a];
     const auto& b = rep.branches[std::size_t(match[a])];
     ++used[std::size_t(match[a])];
     if (a > 0) {
-      EXPECT_LE(norm(b.proximal - ca.node_position[ca.proximal_node[a]]), 2 * h) << "branch point of " << ca.name[a];
+      const double off = norm(b.proximal - ca.node_position[ca.proximal_node[a]]);
+      worst_point = std::max(worst_point, off);
+      EXPECT_LE(off, 2 * h) << "branch point of " << ca.name[a];
     }
+    low = std::min(low, b.radius / ca.radius[a] - 1), high = std::max(high, b.radius / ca.radius[a] - 1);
     EXPECT_NEAR(b.radius / ca.radius[a], 1.0, 0.10) << ca.name[a];
   }
+  std::printf("template at 0.6 mm: branch points within %.2f voxels, radii %+.1f %% to %+.1f %%\n", worst_point / h,
+              100 * low, 100 * high);
   for (std::size_t b = 0; b < used.size(); ++b) EXPECT_EQ(used[b], 1) << "branch " << b << " matched once";
   // The trachea is rooted at its top (the field of view) and the root is an end.
   ASSERT_GE(graph.root, 0);
@@ -198,8 +205,8 @@ TEST(AirwayMask, TemplateTreeVoxelisedAt06mmIsRecovered) {
 // Thick slices: the same tree at 0.6 x 0.6 x 1.8 mm, resampled to 0.6 mm by shape-based interpolation
 // before the skeleton. The cut radius is 1.5 geometric-mean voxels (1.30 mm), so the thinnest template
 // airways (1.40 mm) may go; every airway of at least 2 mm radius is found, its branch point within one
-// slice spacing (measured: 1.35 mm), its radius within 25 % (measured: -20 % to -1 %; interpolating
-// across 1.8 mm slices narrows airways that run across them).
+// slice spacing (measured, printed: 1.28 mm), its radius within 25 % (measured: -8.2 % to +0.4 %;
+// interpolating across 1.8 mm slices narrows airways that run across them).
 TEST(AirwayMask, ThickSlicesKeepTheTreeDownToTheCut) {
   const auto& ca = adult_template();
   const auto v = voxelise(ca, {0.6e-3, 0.6e-3, 1.8e-3});
@@ -207,15 +214,23 @@ TEST(AirwayMask, ThickSlicesKeepTheTreeDownToTheCut) {
   airway_mask_centrelines(v.lumen, v.grid, "thick.nii.gz", nullptr, {}, &rep);
   EXPECT_NEAR(rep.resampled_voxel_edge, 0.6e-3, 1e-12);
   const auto match = match_branches(ca, rep);
+  double worst_point = 0, low = 0, high = 0;
   for (std::int32_t a = 0; a < ca.airway_count(); ++a) {
     if (ca.radius[a] < 2e-3) continue;
     ASSERT_GE(match[a], 0) << ca.name[a];
     const auto& b = rep.branches[std::size_t(match[a])];
     if (a > 0) {
-      EXPECT_LE(norm(b.proximal - ca.node_position[ca.proximal_node[a]]), 1.8e-3) << ca.name[a];
+      const double off = norm(b.proximal - ca.node_position[ca.proximal_node[a]]);
+      worst_point = std::max(worst_point, off);
+      EXPECT_LE(off, 1.8e-3) << ca.name[a];
     }
+    low = std::min(low, b.radius / ca.radius[a] - 1), high = std::max(high, b.radius / ca.radius[a] - 1);
     EXPECT_NEAR(b.radius / ca.radius[a], 1.0, 0.25) << ca.name[a];
   }
+  std::printf(
+      "template at 0.6 x 0.6 x 1.8 mm: %zu of %d airways, branch points within %.2f mm, radii %+.1f %% to "
+      "%+.1f %% (airways of 2 mm or more)\n",
+      rep.branches.size(), ca.airway_count(), worst_point / kMillimetre, 100 * low, 100 * high);
   EXPECT_GE(std::int32_t(rep.branches.size()), ca.airway_count() - 2);
 }
 

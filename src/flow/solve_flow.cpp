@@ -89,6 +89,15 @@ void check_flow_memory(const BreathingPattern& pattern, const FlowOptions& o, st
 FlowSolution solve_flow(const tree::AirwayTree& tree, const geometry::Subject& subject, const FlowOptions& options,
                         FlowReport* report_out) {
   Stopwatch setup_clock;
+  // The input tables are read by src/io/ (io::load_case_tables, io::load_cluster_field); a stage handed
+  // only their file names says so before the key table's checks.
+  const auto& b = options.breathing;
+  LD_CHECK_INPUT(!(b.pattern == BreathingPatternKind::Table && b.table_time.empty() && !b.table_file.empty()),
+                 "breathing.table_file = \"{}\": the table has not been read (io::load_case_tables)", b.table_file);
+  const auto& m = options.mechanics;
+  LD_CHECK_INPUT(m.cluster_field_file.empty() || !m.cluster_elastance_factor.empty() || !m.cluster_damping_factor.empty(),
+                 "flow.cluster_field_file = \"{}\": the file has not been read (io::load_cluster_field)",
+                 m.cluster_field_file);
   options.validate();
   const FlowOptions& o = options;
   FlowReport report;

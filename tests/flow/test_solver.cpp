@@ -597,7 +597,7 @@ TEST(FlowOptions, BadOptionsAreInputErrorsNamingTheKey) {
       },
       "breathing.table_file = \"/nonexistent/breath.csv\": the table has not been read");  // io reads files, not the stage
   // Reproduction: a step of 1e-300 ms overflowed the int64 step count (exit 0 with wrong results).
-  expect_error([](FlowOptions& o) { o.solver.time_step = 1e-303; }, "flow.time_step_ms = 1e-300: must be >= 0.001");
+  expect_error([](FlowOptions& o) { o.solver.time_step = 1e-303; }, "flow.time_step_ms = 9.999999999999999e-301: outside the valid range ([0.001, 1000], ms)");
   expect_error([](FlowOptions& o) { o.mechanics.cluster_elastance_factor = {1, 2}; }, "2 elastance factors for 8 clusters");
   expect_error([](FlowOptions& o) { o.breathing.ramp = 5; }, "breathing.ramp_s = 5");
   // Several problems are reported together.

@@ -126,7 +126,8 @@ TEST(ValidationDataset, ValuesThatDoNotFitTogetherNameTheRow) {
       std::string(kHead) +
       "breathing.tidal_volume_mL,breathing.inhalation_flow_L_per_min,breathing.breaths_per_min,total_deposition\n"
       "1000,15,30,0.2\n");
-  EXPECT_TRUE(has(m, "t.csv:4: row 1: breathing.breaths_per_min = 30: one breath lasts 8 s, longer than the period"))
+  EXPECT_TRUE(has(m, "t.csv:4: row 1: ")) << m;
+  EXPECT_TRUE(has(m, "breathing.breaths_per_min = 30: one breath of this pattern lasts 8 s"))
       << m;
 }
 

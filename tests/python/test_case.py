@@ -35,8 +35,8 @@ def test_setting_a_key_validates_and_stores_it_in_si():
     case["breathing.tidal_volume_mL"] = 1000
     assert case["aerosol.mmad_um"] == 5.7
     assert case["breathing.tidal_volume_mL"] == 1000.0
-    assert case.resolved_si["aerosol"]["mmad"] == pytest.approx(5.7e-6, rel=1e-15)
-    assert case.resolved_si["breathing"]["tidal_volume"] == pytest.approx(1e-3, rel=1e-15)
+    assert case.resolved_si["aerosol"]["mmad_m"] == pytest.approx(5.7e-6, rel=1e-15)
+    assert case.resolved_si["breathing"]["tidal_volume_m3"] == pytest.approx(1e-3, rel=1e-15)
     assert case.overrides == ["aerosol.mmad_um=5.7", "breathing.tidal_volume_mL=1000"]
     case["aerosol.mmad_um"] = 3.0  # setting a key again replaces its override
     assert case.overrides == ["breathing.tidal_volume_mL=1000", "aerosol.mmad_um=3.0"]

@@ -131,7 +131,7 @@ void expect_anatomical_template(const geometry::Subject& s, const std::string& w
 
 TEST(CentralTemplate, SyntheticAdultOfEveryHeightTheSchemaAllows) {
   // subject.synthetic.height_cm: min 140, default 175, max 210 (src/config/schema_subject.cpp).
-  for (double height : {1.40, 1.75, 2.10}) {
+  for (double height : {140 * units::kCentimetre, 175 * units::kCentimetre, 210 * units::kCentimetre}) {
     const auto s = geometry::build_subject(synthetic_options(height));
     nlohmann::json j;
     expect_anatomical_template(s, "synthetic adult " + std::to_string(height) + " m", j);

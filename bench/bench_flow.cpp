@@ -9,7 +9,7 @@
 //    synthetic adult (subject and tree built once). items_per_second counts airway-steps.
 //  - BM_SolveFlowDeepBreath35k: solve_flow of the deep reference breath (1000 mL at 18 L/min,
 //    exhalation 700 mL/s, 5 ms steps) on a random tree of ~35,000 airways (random_tree(11400, 21) of
-//    the flow tests). DESIGN 5 asks for one breath in < 2 s; the counter loop_cpu_s is the time loop's
+//    the flow tests). the target is one breath in < 2 s; the counter loop_cpu_s is the time loop's
 //    CPU time (single-threaded), solution_MB the stored solution. This replaced a unit test that
 //    asserted the time, which failed for the wrong reason on a loaded machine.
 #include <benchmark/benchmark.h>

@@ -3,7 +3,7 @@
 // argument is the target cluster count (~2k, 8k, 32k; the default 187 mm^3 gives ~18.7k).
 // items_per_second counts airways built; complexity is fitted against the seed count.
 // BM_BuildTreeDefaultAdult: build_tree with the default options (187 mm^3 clusters, ~18,700 seeds) on
-// the same subject; DESIGN 5 asks for < 5 s (counter design_target_s; timings left the unit tests,
+// the same subject; the target is < 5 s (counter design_target_s; timings left the unit tests,
 // where a loaded machine failed them for the wrong reason).
 #include <benchmark/benchmark.h>
 

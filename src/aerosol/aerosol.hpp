@@ -1,9 +1,9 @@
 #pragma once
-/// Stage 4: the inhaled aerosol (DESIGN 3.4): particle sizes from the size distribution, the
+/// Stage 4: the inhaled aerosol (docs/MODEL_particles.md section 1): particle sizes from the size distribution, the
 /// mouth-throat filter (Stahlhofen et al. 1989 / ICRP 66 ET2), and seeding times at a constant rate
 /// during inhalation. Positions over the tracheal inlet are drawn by the particle stage.
 ///
-/// Sampling (Hinds 1999 ch. 4; notes/physics-formulas.md section 8):
+/// Sampling (Hinds 1999 ch. 4; Hatch & Choate 1929):
 ///  - Lognormal, by mass (default): ln d_ae ~ N(ln MMAD, ln GSD); every particle carries the same
 ///    mass, the mean mass of a physical particle of the distribution (rho_p pi/6 d_mbar^3 with the
 ///    Hatch-Choate diameter of average mass d_mbar), so N particles stand for N physical particles.

@@ -1,5 +1,5 @@
 #pragma once
-/// Particle size distributions (DESIGN 3.4; Hinds 1999, Aerosol Technology, ch. 4).
+/// Particle size distributions (docs/MODEL_particles.md section 1; Hinds 1999, Aerosol Technology, ch. 4).
 ///  - Log-normal: ln d ~ N(ln median, ln GSD). Every moment-weighted version of a log-normal is
 ///    log-normal with the same GSD; Hatch & Choate (1929): the median of the q-th moment distribution
 ///    is CMD exp(q ln^2 GSD), so MMD = CMD exp(3 ln^2 GSD) and the diameter of average mass is

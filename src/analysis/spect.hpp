@@ -1,5 +1,5 @@
 #pragma once
-/// Simulated SPECT image (DESIGN 3.6, issue 6): the lung-deposited mass per voxel of a SPECT-like grid
+/// Simulated SPECT image (docs/MODEL.md section 4): the lung-deposited mass per voxel of a SPECT-like grid
 /// (placement.hpp: airway deposits at their point, alveolar deposits over their cluster's voxels by gas
 /// fraction or at their point), blurred by an isotropic Gaussian point spread function of a given full
 /// width at half maximum, FWHM = 2 sqrt(2 ln 2) sigma ~ 2.3548 sigma, to mimic the resolution of a

@@ -1,5 +1,5 @@
 #pragma once
-/// Deposition tallies (DESIGN 3.6): where the inhaled mass went, by fate, lung, lobe, shell,
+/// Deposition tallies (docs/MODEL.md section 4): where the inhaled mass went, by fate, lung, lobe, shell,
 /// generation, Horsfield order, airway and cluster, with counts, plus the volume-normalised
 /// deposition of regions.
 ///

@@ -1,7 +1,7 @@
 #pragma once
 /// Breathing manoeuvres as a prescribed trachea flow Q(t) (Q > 0 inhalation) with its exact integral
 /// V(t) = int_0^t Q, so a backward-Euler step can use the step-mean flow (V(t1) - V(t0)) / (t1 - t0)
-/// and every delivered volume is exact whatever the time step (DESIGN 3.3).
+/// and every delivered volume is exact whatever the time step (docs/MODEL.md section 3).
 ///  - ConstantFlow: plateau Q_in with raised-cosine ramps s(x) = (1 - cos(pi x)) / 2 of duration r at
 ///    both ends; each ramp loses r/2 of plateau time, so V_T = Q_in (T_in - r), i.e. T_in = V_T/Q_in + r.
 ///    Then a breath hold, then the same shape at -Q_ex for T_ex = V_T/Q_ex + r.

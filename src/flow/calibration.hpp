@@ -1,5 +1,5 @@
 #pragma once
-/// Mechanics of the lung and chest wall, calibrated from the subject (DESIGN 3.3).
+/// Mechanics of the lung and chest wall, calibrated from the subject (docs/MODEL.md section 3).
 ///
 /// Alveolar cluster c (Kelvin-Voigt; Roth et al. 2017, 4C reduced_lung terminal unit):
 ///     p_alv,c - p_pl,c = E_c (V_c / V0_c - 1) + eta_c Q_c / V0_c,   dV_c/dt = Q_c,

@@ -1,5 +1,5 @@
 #pragma once
-/// Stage 3 output: the airflow over the breath(s) (DESIGN 3.3). Stored at every time step of the flow
+/// Stage 3 output: the airflow over the breath(s) (docs/MODEL.md section 3). Stored at every time step of the flow
 /// solver (or every SolverOptions::output_every-th step, plus every phase boundary of the breathing
 /// pattern): airway flows, cluster volumes, pressures. Sign convention:
 /// Q > 0 is flow toward the alveoli (inhalation).

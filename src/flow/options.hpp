@@ -19,7 +19,7 @@ class Table;
 
 namespace lungdose::flow {
 
-/// Airway resistance law (DESIGN 3.3; resistance.hpp).
+/// Airway resistance law (docs/MODEL.md section 3; resistance.hpp).
 enum class ResistanceModel {
   Poiseuille,     ///< R = 128 mu L / (pi D^4)
   Pedley,         ///< R = R_P max(1, gamma sqrt(Re D / L)), gamma = pedley_gamma (Pedley et al. 1970)

@@ -1,5 +1,5 @@
 #pragma once
-/// Airway resistance laws of the reduced-dimensional airflow model (DESIGN 3.3):
+/// Airway resistance laws of the reduced-dimensional airflow model (docs/MODEL.md section 3):
 ///  - Poiseuille: R_P = 128 mu L / (pi D^4), fully developed laminar flow in a rigid tube.
 ///  - Pedley, Schroter & Sudlow (1970, Respir Physiol 9:371): R = R_P max(1, Z), Z = gamma sqrt(Re D / L),
 ///    Re = 4 rho |Q| / (pi mu D), gamma = 0.327 (= 1.85 / (4 sqrt 2)); the correction switches on at

@@ -1,5 +1,5 @@
 #pragma once
-/// Entry point of the airflow stage (DESIGN 3.3): calibrate the mechanics on the subject's tree,
+/// Entry point of the airflow stage (docs/MODEL.md section 3): calibrate the mechanics on the subject's tree,
 /// integrate the breathing manoeuvre with the backward-Euler / Newton / tree solver (solver.hpp), and
 /// report the figures of flow_summary.json. Also the text of flow.csv; the io module writes files.
 #include <array>

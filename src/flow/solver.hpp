@@ -1,9 +1,9 @@
 #pragma once
-/// Time integration of the reduced-dimensional lung (DESIGN 3.3): backward Euler in time, Newton on
+/// Time integration of the reduced-dimensional lung (docs/MODEL.md section 3): backward Euler in time, Newton on
 /// the nonlinear airway resistance, and per Newton iteration one linear solve.
 ///
 /// Unknowns of a step t_n -> t_n+1 = t_n + dt: the flow Q_a of every airway, one pressure per node, the
-/// mean pleural pressure P. Equations (4C reduced_lung structure, notes/physics-formulas.md 3.3):
+/// mean pleural pressure P. Equations (the network of a reduced-dimensional lung: Poiseuille/Pedley airways, Kelvin-Voigt clusters; docs/MODEL.md section 3):
 ///   airway a:    p_prox - p_dist - R_a(Q_a) Q_a - I_a (Q_a - Q_a^n) / dt = 0
 ///   junction:    Q_a - sum_children Q_j = 0
 ///   cluster c:   p_alv,c - P - h_c - E_c ((V_c^n + dt Q_c) / V0_c - 1) - eta_c Q_c / V0_c = 0

@@ -51,7 +51,7 @@ struct LabelImage {
 };
 
 /// Gas fraction of a voxel from its Hounsfield value: a mixture of tissue at 0 HU and gas at -1000 HU
-/// (DESIGN 3.1): f = -HU/1000, limited to [0, 1] (denser than water -> 0; below -1000 -> 1).
+/// (docs/MODEL.md section 1): f = -HU/1000, limited to [0, 1] (denser than water -> 0; below -1000 -> 1).
 inline double gas_fraction_from_hu(double hu) {
   const double f = -hu / 1000.0;
   return f < 0 ? 0 : (f > 1 ? 1 : f);

@@ -1,6 +1,6 @@
 #pragma once
 /// Hilum of each lung and the 10-shell central/peripheral map (Perring et al. 1994; Fleming et al.
-/// 2004/2006; project notes physics-formulas.md section 7): for a lung voxel x with hilum h,
+/// 2004/2006): for a lung voxel x with hilum h,
 /// rho = |x - h| / r_s, r_s the distance from h to the lung surface along the ray through x; shell k
 /// holds rho in ((k-1)/10, k/10], i.e. shell = ceil(10 rho) limited to 1..10; shells 1-5 central.
 ///

@@ -1,5 +1,5 @@
 #pragma once
-/// Stage 1 output: the subject's lungs and lobes (DESIGN 3.1). Immutable once built.
+/// Stage 1 output: the subject's lungs and lobes (docs/MODEL.md section 1). Immutable once built.
 #include <array>
 #include <cstdint>
 #include <string>

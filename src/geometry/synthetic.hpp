@@ -1,5 +1,5 @@
 #pragma once
-/// The built-in synthetic adult (DESIGN 3.1): two lungs with diaphragm domes, mediastinum and heart
+/// The built-in synthetic adult (docs/MODEL.md section 1): two lungs with diaphragm domes, mediastinum and heart
 /// notch, five lobes split by oblique and horizontal fissures, as a label image (labels 1..5 = RUL..LLL).
 /// Lobar fractions follow the targets in the options (default Yamada et al. 2020, Respiration 99:598,
 /// Table 3, supine means: RUL 17.9, RML 9.3, RLL 26.5, LUL 23.1, LLL 23.2 %; right lung 53.6 %).

@@ -1,5 +1,5 @@
 #pragma once
-/// Particle transfer through an airway bifurcation (DESIGN 3.5).
+/// Particle transfer through an airway bifurcation (docs/MODEL_particles.md).
 ///
 /// A transfer maps a particle's exit position in the parent's last cross-section to a daughter and an
 /// entry position in the daughter's first cross-section, or to deposition on the carina; on exhalation
@@ -33,7 +33,7 @@
 ///  - Zhang, Asgharian & Anjilvel (1997), Aerosol Sci Technol 26:97, parabolic inlet:
 ///    P = 0.000654 exp(55.7 Stk^0.954) Re^(1/3) sin(theta)          for Stk < 0.04,
 ///    P = (0.19 - 0.193 exp(-9.5 Stk^1.565)) Re^(1/3) sin(theta)     for Stk >= 0.04.
-///  - Cai & Yu (1988), J Aerosol Sci 19:679: P = G(theta, R_d/R) Stk (notes/physics-formulas.md 5.1).
+///  - Cai & Yu (1988), J Aerosol Sci 19:679: P = G(theta, R_d/R) Stk (Cai & Yu 1988).
 /// Both clipped to [0, 1].
 #include <memory>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-/// Equation of motion of a point particle in an airway (DESIGN 3.5; notes/physics-formulas.md 4.1):
+/// Equation of motion of a point particle in an airway (Crowe et al. 1998; Finlay 2001; docs/MODEL_particles.md section 2):
 ///   dv/dt = (u - v) / tau_e + a,   dx/dt = v,
 /// with tau_e = tau / f(Re_p) (Stokes drag with slip and the Schiller-Naumann factor) and the body
 /// acceleration a = g (1 - rho_f / rho_p) (gravity with buoyancy). Brownian motion adds the

@@ -81,7 +81,7 @@ Table<ParticleOptions> make_table() {
   t.boolean("particles.gravity", &O::gravity, "Sedimentation: gravity (posture direction) with buoyancy");
   t.boolean("particles.brownian", &O::brownian, "Brownian motion of particles up to brownian_max_diameter_um");
   t.real("particles.brownian_max_diameter_um", unit::um, closed(0, 100), &O::brownian_max_diameter,
-         "Largest geometric diameter with Brownian motion (DESIGN 3.5: sub-micron particles)");
+         "Largest geometric diameter with Brownian motion (sub-micron particles, where it matters; Hinds 1999 ch. 7)");
   t.boolean("particles.reynolds_correction", &O::reynolds_correction,
             "Schiller-Naumann drag correction for Re_p > 0.1");
   t.boolean("particles.interception", &O::interception,

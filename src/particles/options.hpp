@@ -17,7 +17,7 @@ class Table;
 
 namespace lungdose::particles {
 
-/// What happens to a particle that reaches the end of a terminal airway (DESIGN 3.5).
+/// What happens to a particle that reaches the end of a terminal airway (docs/MODEL_particles.md).
 enum class AlveolarModel {
   DepositOnEntry,   ///< option A, the reference model: deposits at once in the cluster
   AcinarTransport   ///< option B (default): moves with the gas in the acinus, deposits at a rate, may be exhaled

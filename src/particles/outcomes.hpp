@@ -1,5 +1,5 @@
 #pragma once
-/// Stage 5 output: the fate of every particle (DESIGN 3.5). Structure of arrays, one entry per
+/// Stage 5 output: the fate of every particle (docs/MODEL_particles.md). Structure of arrays, one entry per
 /// inhaled particle (id = index). Every particle has exactly one fate.
 ///
 /// Place of the fate:

@@ -1,6 +1,6 @@
 #pragma once
-/// Single-particle physics in air (DESIGN 3.5; Hinds 1999, Aerosol Technology, ch. 3, 5, 7;
-/// notes/physics-formulas.md section 4). Checked against data/reference/particle_constants.csv.
+/// Single-particle physics in air (Hinds 1999, Aerosol Technology, ch. 3, 5, 7;
+/// Davies 1945; docs/MODEL_particles.md section 2). Checked against data/reference/particle_constants.csv.
 ///  - Cunningham slip C_c (Davies 1945), from aerosol/slip.hpp.
 ///  - Relaxation time tau = rho_p d^2 C_c / (18 mu).
 ///  - Terminal settling speed v_s = tau g (1 - rho_f/rho_p) (buoyancy included).

@@ -1,7 +1,7 @@
 #pragma once
 /// Stage 5 entry: Lagrangian tracking of every inhaled particle through the airway tree and the
 /// alveolar clusters, over the whole FlowSolution (one or several breaths), to one fate each
-/// (DESIGN 3.5; docs/MODEL_particles.md).
+/// (docs/MODEL_particles.md).
 ///
 /// Per particle, independently (one-way coupling):
 ///  - enters the trachea at its seed time, at a point of the inlet drawn from

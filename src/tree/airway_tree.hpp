@@ -1,5 +1,5 @@
 #pragma once
-/// Stage 2 output: the conducting airway tree and its alveolar clusters (DESIGN 2, 3.2), as flat
+/// Stage 2 output: the conducting airway tree and its alveolar clusters (docs/MODEL.md section 2), as flat
 /// structure-of-arrays in topological order: an airway's parent has a smaller id, so a top-down sweep
 /// is `for (a = 0; a < n; ++a)` and a bottom-up sweep is the reverse loop. No pointer graphs.
 /// Airway 0 is the trachea. Children of an airway are contiguous: first_child .. first_child+child_count-1.

@@ -1,5 +1,5 @@
 #pragma once
-/// Stage 2 entry point (DESIGN 3.2): central airways (template fitted to the subject, or imported) ->
+/// Stage 2 entry point (docs/MODEL.md section 2): central airways (template fitted to the subject, or imported) ->
 /// seeds -> space-filling growth -> diameters -> alveolar clusters, then check_invariants. Plus the
 /// tree's report data: tree_stats.json content and the tree_generations.csv / tree_orders.csv text
 /// (writing the files is io's job).

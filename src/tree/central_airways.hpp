@@ -1,5 +1,5 @@
 #pragma once
-/// Central (CT-visible) airways: the stems the space-filling growth starts from (DESIGN 3.2).
+/// Central (CT-visible) airways: the stems the space-filling growth starts from (docs/MODEL.md section 2).
 ///
 /// Template, fitted to the subject:
 ///  - trachea 18 mm x 120 mm (Weibel 1963 model A, generation 0), vertical (LPS +z), above the carina;

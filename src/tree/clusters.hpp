@@ -1,5 +1,5 @@
 #pragma once
-/// Alveolar clusters (DESIGN 3.2): one per terminal airway. Every lung voxel of a lobe drains to the
+/// Alveolar clusters (docs/MODEL.md section 2): one per terminal airway. Every lung voxel of a lobe drains to the
 /// terminal airway of that lobe whose end point is nearest (a Voronoi partition of the lobe by terminal
 /// ends, nanoflann k-d tree). A terminal that would drain no voxel shares the voxel its end lies in,
 /// in equal parts with that voxel's owner. Cluster volume = sum over its voxels of share x gas

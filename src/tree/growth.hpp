@@ -1,7 +1,7 @@
 #pragma once
 /// Space-filling growth of the conducting airways from the central airways into the lobes, after
 /// Tawhai et al. (2000), Ann Biomed Eng 28:793 and (2004), J Appl Physiol 97:2310, as in Bordas et al.
-/// (2015), PLoS ONE 10:e0144105 (notes/physics-formulas.md 6.1).
+/// (2015), PLoS ONE 10:e0144105 (docs/MODEL.md section 2).
 ///
 ///  1. Seeds fill each lobe: round(lobe gas volume / cluster volume) points (at least 1), each drawn in a
 ///     lobe voxel chosen with probability proportional to its gas fraction, uniformly inside the voxel.

@@ -50,21 +50,21 @@ Table<O> make_table() {
          "1971: ~1.15 by Horsfield order, ~1.4 by Strahler order)");
   t.real("tree.terminal_diameter_mm", unit::mm, closed(0.2, 2), &O::terminal_diameter,
          "Terminal bronchiole diameter for diameter_law = terminal_anchored (middle of the 0.4-0.6 "
-         "mm range of DESIGN 3.2; Weibel 1963 model A generation 16: 0.60 mm)");
+         "mm range of terminal bronchioles; Weibel 1963 model A generation 16: 0.60 mm)");
   // --- central airway template ---
   t.real("tree.trachea_diameter_mm", unit::mm, closed(8, 30), &O::trachea_diameter,
          "Trachea diameter of the central airway template (Weibel 1963 model A: 18 mm)");
   t.real("tree.trachea_length_mm", unit::mm, closed(50, 200), &O::trachea_length,
          "Trachea length of the template, above the carina (Weibel 1963 model A: 120 mm)");
   t.real("tree.right_main_diameter_mm", unit::mm, closed(6, 25), &O::right_main_diameter,
-         "Right main bronchus diameter of the template (DESIGN 3.2; adult 14-15 mm)");
+         "Right main bronchus diameter of the template (adult 14-15 mm; Horsfield & Cumming 1968)");
   t.real("tree.right_main_length_mm", unit::mm, closed(5, 80), &O::right_main_length,
          "Right main bronchus length of the template (adult 20-25 mm, Horsfield & Cumming 1968); tree_stats.json "
          "flags lungs that leave no room for it");
   t.real("tree.right_main_angle_deg", unit::deg, closed(0, 80), &O::right_main_angle,
          "Angle of the right main bronchus to the tracheal axis in the template (adult about 25 deg, 20-30)");
   t.real("tree.left_main_diameter_mm", unit::mm, closed(6, 25), &O::left_main_diameter,
-         "Left main bronchus diameter of the template (DESIGN 3.2; adult 12-13 mm)");
+         "Left main bronchus diameter of the template (adult 12-13 mm; Horsfield & Cumming 1968)");
   t.real("tree.left_main_length_mm", unit::mm, closed(5, 100), &O::left_main_length,
          "Left main bronchus length of the template (adult 45-50 mm, Horsfield & Cumming 1968); tree_stats.json "
          "flags lungs that leave no room for it");

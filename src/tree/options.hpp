@@ -12,9 +12,9 @@
 ///  - Horsfield diameter ratio 1.15: Horsfield et al. (1971), J Appl Physiol 31:207 (Strahler: ~1.4),
 ///    used with DiameterLaw::FixedRatio; the default law anchors each grown subtree at its central
 ///    airway and at a terminal diameter of 0.55 mm (see growth.hpp, step 7).
-///  - central airway template: DESIGN 3.2; trachea 18 mm x 120 mm (Weibel 1963, model A, z = 0), right
+///  - central airway template (docs/MODEL.md section 2): trachea 18 mm x 120 mm (Weibel 1963, model A, z = 0), right
 ///    main bronchus 14 mm x 25 mm at 25 deg, left 12 mm x 48 mm at 45 deg to the tracheal axis
-///    (notes/physics-formulas.md 6.2; Horsfield & Cumming 1968).
+///    (Horsfield & Cumming 1968).
 ///  - segments per lobe (RUL 3, RML 2, RLL 5, LUL 4, LLL 4 = 18): Boyden (1955) bronchopulmonary
 ///    segments (LUL: apicoposterior, anterior, superior and inferior lingular; LLL: superior,
 ///    anteromedial basal, lateral basal, posterior basal).
@@ -62,11 +62,11 @@ struct TreeOptions {
   /// Horsfield ~1.15, Strahler ~1.4 (Horsfield et al. 1971).
   double diameter_ratio = 1.15;
   /// Terminal bronchiole diameter for DiameterLaw::TerminalAnchored [m], in [0.2, 2] mm. Default 0.55 mm:
-  /// the middle of the 0.4-0.6 mm terminal bronchiole range of DESIGN 3.2 (Weibel 1963 model A,
+  /// the middle of the 0.4-0.6 mm terminal bronchiole range (Weibel 1963 model A,
   /// generation 16: 0.60 mm at 3/4 TLC).
   double terminal_diameter = 0.55 * units::kMillimetre;
 
-  // --- central airway template (DESIGN 3.2) --------------------------------------------------------
+  // --- central airway template (docs/MODEL.md section 2) --------------------------------------------------------
   double trachea_diameter = 18 * units::kMillimetre;     ///< [m], in [8, 30] mm
   double trachea_length = 120 * units::kMillimetre;     ///< [m], in [50, 200] mm
   double right_main_diameter = 14 * units::kMillimetre;  ///< [m], in [6, 25] mm

@@ -1,7 +1,7 @@
 #pragma once
 /// Weibel (1963), "Morphometry of the Human Lung", symmetric model A (regular dichotomy, lungs at about
 /// 3/4 TLC): mean airway diameter and length per generation, as commonly tabulated. Same numbers as
-/// data/reference/morphometry_weibel_A.csv (notes/physics-formulas.md 6.3). Generation 0 = trachea;
+/// data/reference/morphometry_weibel_A.csv (Weibel 1963, Morphometry of the Human Lung, table). Generation 0 = trachea;
 /// 16 = terminal bronchioles; 2^z airways in generation z.
 #include <array>
 

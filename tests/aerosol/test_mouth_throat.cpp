@@ -30,7 +30,7 @@ TEST(MouthThroat, MatchesStahlhofenTableEveryRow) {
 }
 
 TEST(MouthThroat, DesignCheckValueFiveMicronsAt300And1000) {
-  // DESIGN 3.4: 5 um at 300 cm3/s and 1000 cm3 gives ~0.15.
+  // Stahlhofen et al. 1989 / ICRP 66: 5 um at 300 cm3/s and 1000 cm3 gives ~0.15.
   EXPECT_NEAR(aerosol::mouth_throat_efficiency(5e-6, 300e-6, 1000e-6), 0.148, 1e-3);
   EXPECT_EQ(aerosol::mouth_throat_efficiency(0, 300e-6, 1000e-6), 0.0);
 }

@@ -25,7 +25,7 @@ TEST(Resistance, PoiseuilleMatchesClosedForm) {
 }
 
 TEST(Resistance, ReynoldsNumberOfTracheaAt18LPerMin) {
-  // notes/physics-formulas.md section 0: U = 1.18 m/s, Re ~ 1400 in an 18 mm trachea at 18 L/min.
+  // U = Q / (pi D^2 / 4) = 1.18 m/s, Re ~ 1400 in an 18 mm trachea at 18 L/min.
   EXPECT_NEAR(reynolds_number(1.18, 1.79e-5, 3e-4, 0.018), 4 * 1.18 * 3e-4 / (kPi * 1.79e-5 * 0.018), 1e-9);
   EXPECT_NEAR(reynolds_number(1.18, 1.79e-5, 3e-4, 0.018), 1399, 2);
 }

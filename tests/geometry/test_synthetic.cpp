@@ -1,4 +1,4 @@
-// Tests of the built-in synthetic adult lungs (src/geometry/synthetic.hpp, DESIGN 3.1).
+// Tests of the built-in synthetic adult lungs (src/geometry/synthetic.hpp, docs/MODEL.md section 1).
 // Lobar targets: data/reference/lobar_volume_fractions.csv (Yamada et al. 2020, Respiration 99:598,
 // Table 3, supine means, n = 32 healthy adults).
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Property tests of build_tree on every subject we can make, plus the stage's report data.
-// Targets: DESIGN 3.2 and issue 3; Weibel (1963) model A from data/reference/morphometry_weibel_A.csv
+// Targets: the adult figures of docs/MODEL.md section 2; Weibel (1963) model A from data/reference/morphometry_weibel_A.csv
 // (embedded in src/tree/weibel.hpp; TreeReport.WeibelTableMatchesReferenceCsv checks they agree).
 #include <gtest/gtest.h>
 
@@ -56,7 +56,7 @@ void record(const std::string& what, const nlohmann::json& j) {
   ::testing::Test::RecordProperty(what, j.dump());
 }
 
-/// The issue-3 targets for a full adult lung. Ranges as stated there (DESIGN 3.2 is a bit narrower).
+/// The issue-3 targets for a full adult lung. Ranges as stated there.
 void expect_adult_targets(const nlohmann::json& j, int min_airways, int max_airways, int min_clusters,
                           int max_clusters) {
   EXPECT_GE(j["airways"].get<int>(), min_airways);
@@ -73,7 +73,7 @@ void expect_adult_targets(const nlohmann::json& j, int min_airways, int max_airw
   EXPECT_LE(j["terminal_diameter_mm"]["mean"].get<double>(), 0.6);
   EXPECT_GE(j["length_to_diameter"]["mean"].get<double>(), 2);
   EXPECT_LE(j["length_to_diameter"]["mean"].get<double>(), 4);
-  // The growth time (DESIGN 5: < 5 s) is measured by BM_BuildTree in bench/bench_tree.cpp.
+  // The growth time (target < 5 s) is measured by BM_BuildTree in bench/bench_tree.cpp.
 }
 
 }  // namespace
@@ -301,7 +301,7 @@ TEST(TreeReport, GenerationStatisticsAreComparableToWeibelA) {
 
 TEST(TreeReport, HorsfieldAndStrahlerRatiosAreSane) {
   // Human casts: Horsfield branching ~1.4-1.5 and diameter ~1.15; Strahler branching ~2.5-2.8 and
-  // diameter ~1.4 (Horsfield et al. 1971; notes/physics-formulas.md 6.1). A space-filling tree is more
+  // diameter ~1.4 (Horsfield et al. 1971). A space-filling tree is more
   // symmetric (larger Horsfield branching ratio), so only sanity bounds are checked.
   const auto& t = default_test_tree().tree;
   const auto h = order_ratios(t, false), s = order_ratios(t, true);

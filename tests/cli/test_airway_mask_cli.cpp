@@ -2,15 +2,13 @@
 // grows from the mask's terminals; a mask on another grid, an empty mask, or one whose largest component
 // does not reach the lungs exits with status 2 naming the mask file, and no tree output is written.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_test_util.hpp"
 #include "core/vec3.hpp"
 #include "geometry/image_io.hpp"
 
@@ -18,25 +16,10 @@ namespace fs = std::filesystem;
 using lungdose::Vec3;
 using lungdose::geometry::ImageGeometry;
 
+using lungdose::clitest::contains;
+using lungdose::clitest::run;
+
 namespace {
-
-struct Result {
-  int status = -1;
-  std::string out;
-};
-
-Result run(const std::string& args) {
-  Result r;
-  FILE* p = popen((std::string(LUNGDOSE_BINARY) + " " + args + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), int(buf.size()), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
 
 /// Two box lungs (1 mm voxels, 100 x 60 x 120 mm): right x 10-40 mm (RUL above 85 mm, RML 68-85, RLL
 /// below), left x 60-90 mm (LUL above 75 mm, LLL below), y 10-50 mm, z 20-110 mm; labels 1..5 = RUL..LLL.
@@ -87,9 +70,7 @@ std::vector<std::uint8_t> airway_lumen(const ImageGeometry& g) {
 }
 
 fs::path make_case(const std::string& name, const std::vector<std::uint8_t>& mask, const ImageGeometry& mask_grid) {
-  const auto d = fs::temp_directory_path() / ("lungdose_cli_airmask_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const auto d = lungdose::clitest::scratch("lungdose_cli_airmask_" + name);
   const auto g = lung_grid();
   lungdose::geometry::write_label_image((d / "lobes.nii.gz").string(), g, lung_labels(g));
   lungdose::geometry::write_label_image((d / "airways.nii.gz").string(), mask_grid, mask);

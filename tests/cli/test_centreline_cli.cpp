@@ -2,47 +2,22 @@
 // with a bad zlib stream end with exit 2 and the file name in the message, leaving no tree output;
 // the Chaste subject 002 tree (real lobes, CT-derived centrelines) runs as published.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "../io/vtk_test_writer.hpp"
+#include "cli_test_util.hpp"
 
 namespace fs = std::filesystem;
 
+using lungdose::clitest::contains;
+using lungdose::clitest::run;
+using lungdose::clitest::scratch;
+using lungdose::clitest::write_text;
+
 namespace {
-
-struct Result {
-  int status = -1;
-  std::string out;  // stdout and stderr together
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(LUNGDOSE_BINARY) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), int(buf.size()), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-fs::path scratch(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("lungdose_cli_centrelines_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-void write_text(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
-
-bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
 
 /// A synthetic-subject case whose central airways come from `file` (relative to the case).
 std::string case_with(const std::string& file) {
@@ -61,7 +36,7 @@ void expect_no_tree_output(const fs::path& out) {
 }  // namespace
 
 TEST(CliCentrelines, ACycleExitsTwoNamingTheFile) {
-  const auto d = scratch("cycle");
+  const auto d = scratch("lungdose_cli_centrelines_cycle");
   // Trachea 0-1, then a triangle 1-2-3-1: no tree.
   write_text(d / "cycle.json", R"({"length_unit": "mm",
     "nodes": [{"id": 0, "position": [0, 0, 200]}, {"id": 1, "position": [0, 0, 100]},
@@ -77,7 +52,7 @@ TEST(CliCentrelines, ACycleExitsTwoNamingTheFile) {
 }
 
 TEST(CliCentrelines, ABadZlibStreamExitsTwoNamingTheFile) {
-  const auto d = scratch("zlib");
+  const auto d = scratch("lungdose_cli_centrelines_zlib");
   // A compressed appended-raw PolyData line of 30 points with a point radius array, then one compressed
   // block damaged.
   using lungdose::testing::VtkWriteStyle;
@@ -113,7 +88,7 @@ TEST(CliCentrelines, ABadZlibStreamExitsTwoNamingTheFile) {
 TEST(CliCentrelines, TheChasteTreeRunsAsPublished) {
   // data/cases/chaste_subject002.toml: the five Chaste lobes (surfaces) with the subject's CT-derived
   // centrelines (appended base64 VTK). 165 airways after merging chains; CT noise lowers a few radii.
-  const auto d = scratch("chaste");
+  const auto d = scratch("lungdose_cli_centrelines_chaste");
   const auto r =
       run("tree " + std::string(LUNGDOSE_SOURCE_DIR) + "/data/cases/chaste_subject002.toml --out " + d.string());
   ASSERT_EQ(r.status, 0) << r.out;

@@ -2,32 +2,24 @@
 // Chest Imaging Platform label map (subject.label_scheme = "cip") runs every stage; summary.json reports
 // the gas volume that the CT's voxels give (-HU/1000 over the lung voxels, summed here).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_test_util.hpp"
 #include "geometry/image_io.hpp"
 
 namespace fs = std::filesystem;
 
 TEST(CliCipCase, RunsOnCtInHounsfieldUnits) {
-  const auto out = fs::temp_directory_path() / "lungdose_cli_cip_case";
-  fs::remove_all(out);
-  const std::string cmd = std::string(LUNGDOSE_BINARY) + " run --quiet " + LUNGDOSE_SOURCE_DIR +
-                          "/data/cases/cip_copdgene_10002K.toml --set particles.count=20000 --out " + out.string() +
-                          " 2>&1";
-  std::string text;
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), int(buf.size()), p)) text += buf.data();
-  const int st = pclose(p);
-  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << text;
+  const auto out = lungdose::clitest::scratch("lungdose_cli_cip_case");
+  const auto r =
+      lungdose::clitest::run("run --quiet " + std::string(LUNGDOSE_SOURCE_DIR) +
+                             "/data/cases/cip_copdgene_10002K.toml --set particles.count=20000 --out " + out.string());
+  const std::string& text = r.out;
+  ASSERT_EQ(r.status, 0) << text;
   EXPECT_NE(text.find("CIP lung thirds"), std::string::npos) << "the thirds-for-lobes warning\n" << text;
   std::ifstream in(out / "summary.json");
   const auto j = nlohmann::json::parse(in);

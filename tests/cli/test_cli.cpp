@@ -1,51 +1,23 @@
 // End-to-end tests of the command line: exit status 0 / 2 / 1 and messages that name the file and
 // the problem. Runs the real binary (LUNGDOSE_BINARY).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_test_util.hpp"
 #include "config/load.hpp"
 #include "geometry/image_io.hpp"
 
 namespace fs = std::filesystem;
 
-namespace {
-
-struct Result {
-  int status = -1;
-  std::string out;  // stdout and stderr together
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(LUNGDOSE_BINARY) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), int(buf.size()), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-fs::path scratch(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("lungdose_cli_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-void write_text(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
-
-bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
-
-}  // namespace
+using lungdose::clitest::contains;
+using lungdose::clitest::run;
+using lungdose::clitest::scratch;
+using lungdose::clitest::write_text;
 
 TEST(Cli, VersionExitsZero) {
   const auto r = run("--version");
@@ -71,7 +43,7 @@ TEST(Cli, ConfigMarkdownMatchesDocs) {
 }
 
 TEST(Cli, CaseKeyOutOfRangeExitsTwoWithMessage) {
-  const auto d = scratch("range");
+  const auto d = scratch("lungdose_cli_range");
   write_text(d / "case.toml", "[aerosol]\nmmad_um = 250\n");
   const auto r = run("subject " + (d / "case.toml").string() + " --out " + (d / "out").string());
   EXPECT_EQ(r.status, 2);
@@ -80,7 +52,8 @@ TEST(Cli, CaseKeyOutOfRangeExitsTwoWithMessage) {
 }
 
 TEST(Cli, SetOverrideIsValidated) {
-  const auto r = run("subject --set subject.synthetic.voxel_size_mm=0 --out /tmp/lungdose_cli_never");
+  const auto r =
+      run("subject --set subject.synthetic.voxel_size_mm=0 --out " + (scratch("lungdose_cli_never") / "out").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_TRUE(contains(r.out, "--set: subject.synthetic.voxel_size_mm = 0")) << r.out;
 }
@@ -92,7 +65,7 @@ TEST(Cli, MissingCaseFileExitsTwo) {
 }
 
 TEST(Cli, SubjectWritesSubjectOutputs) {
-  const auto d = scratch("subject");
+  const auto d = scratch("lungdose_cli_subject");
   const auto r = run("subject --quiet --out " + d.string());
   ASSERT_EQ(r.status, 0) << r.out;
   for (const char* f : {"subject.json", "subject_labels.nii.gz", "subject.vti", "summary.json"})
@@ -105,11 +78,12 @@ TEST(Cli, SubjectWritesSubjectOutputs) {
   EXPECT_GT(j["total_volume_mL"].get<double>(), 3300);
   EXPECT_LT(j["total_volume_mL"].get<double>(), 3800);
   // No temporary files are left behind.
-  for (const auto& e : fs::directory_iterator(d)) EXPECT_FALSE(contains(e.path().filename().string(), ".tmp")) << e.path();
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_FALSE(contains(e.path().filename().string(), ".tmp")) << e.path();
 }
 
 TEST(Cli, MissingLabelImageExitsTwoNamingFile) {
-  const auto d = scratch("missing");
+  const auto d = scratch("lungdose_cli_missing");
   write_text(d / "case.toml", "[subject]\nsource = \"label_image\"\nlabel_image = \"nothere.nii.gz\"\n");
   const auto r = run("subject " + (d / "case.toml").string() + " --out " + (d / "out").string());
   EXPECT_EQ(r.status, 2);
@@ -117,7 +91,7 @@ TEST(Cli, MissingLabelImageExitsTwoNamingFile) {
 }
 
 TEST(Cli, UnreadableImageExitsTwo) {
-  const auto d = scratch("garbage");
+  const auto d = scratch("lungdose_cli_garbage");
   write_text(d / "labels.nii", std::string(400, 'x'));
   write_text(d / "case.toml", "[subject]\nsource = \"label_image\"\nlabel_image = \"labels.nii\"\n");
   const auto r = run("subject " + (d / "case.toml").string() + " --out " + (d / "out").string());
@@ -126,7 +100,7 @@ TEST(Cli, UnreadableImageExitsTwo) {
 }
 
 TEST(Cli, AbsentLobeLabelExitsTwoNamingTheLobe) {
-  const auto d = scratch("absent");
+  const auto d = scratch("lungdose_cli_absent");
   lungdose::geometry::ImageGeometry g;
   g.size = {10, 10, 10};
   g.spacing = {2e-3, 2e-3, 2e-3};
@@ -143,14 +117,18 @@ TEST(Cli, AbsentLobeLabelExitsTwoNamingTheLobe) {
 
 TEST(Cli, NanOrZeroSpacingExitsTwo) {
   // Zero spacing in a MetaImage header; NaN spacing in an NRRD header (MetaIO cannot parse "nan").
-  struct Bad { const char* file; std::string content; };
+  struct Bad {
+    const char* file;
+    std::string content;
+  };
   const std::vector<Bad> bad = {
-      {"labels.mhd", "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
-                     "ElementSpacing = 0 1 1\nElementDataFile = labels.raw\n"},
+      {"labels.mhd",
+       "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
+       "ElementSpacing = 0 1 1\nElementDataFile = labels.raw\n"},
       {"labels.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\nspacings: nan 1 1\nencoding: raw\n\n" +
                           std::string(64, char(12))}};
   for (const auto& b : bad) {
-    const auto d = scratch("spacing");
+    const auto d = scratch("lungdose_cli_spacing");
     write_text(d / b.file, b.content);
     write_text(d / "labels.raw", std::string(64, char(12)));
     write_text(d / "case.toml", std::string("[subject]\nsource = \"label_image\"\nlabel_image = \"") + b.file + "\"\n");
@@ -162,7 +140,7 @@ TEST(Cli, NanOrZeroSpacingExitsTwo) {
 }
 
 TEST(Cli, OpenStlExitsTwo) {
-  const auto d = scratch("openstl");
+  const auto d = scratch("lungdose_cli_openstl");
   // A cube with one face (two triangles) missing.
   const char* tri[] = {"0 0 0, 1 0 0, 1 1 0", "0 0 0, 1 1 0, 0 1 0", "0 0 1, 1 1 1, 1 0 1", "0 0 1, 0 1 1, 1 1 1",
                        "0 0 0, 1 0 1, 1 0 0", "0 0 0, 0 0 1, 1 0 1", "0 1 0, 1 1 0, 1 1 1", "0 1 0, 1 1 1, 0 1 1",
@@ -170,7 +148,8 @@ TEST(Cli, OpenStlExitsTwo) {
   std::string stl = "solid open\n";
   for (const char* t : tri) {
     std::string s(t);
-    for (auto& c : s) if (c == ',') c = '\n';
+    for (auto& c : s)
+      if (c == ',') c = '\n';
     std::istringstream is(s);
     stl += " facet normal 0 0 0\n  outer loop\n";
     std::string line;
@@ -188,11 +167,11 @@ TEST(Cli, OpenStlExitsTwo) {
 }
 
 TEST(Cli, TreeAndFlowCommandsWriteTheirOutputs) {
-  const auto d = scratch("treeflow");
+  const auto d = scratch("lungdose_cli_treeflow");
   const auto r = run("flow --quiet --set subject.synthetic.voxel_size_mm=4 --out " + d.string());
   ASSERT_EQ(r.status, 0) << r.out;
-  for (const char* f : {"tree.vtp", "clusters.vtp", "tree_stats.json", "tree_generations.csv", "tree_orders.csv", "flow.csv",
-                        "flow_summary.json", "summary.json"})
+  for (const char* f : {"tree.vtp", "clusters.vtp", "tree_stats.json", "tree_generations.csv", "tree_orders.csv",
+                        "flow.csv", "flow_summary.json", "summary.json"})
     EXPECT_TRUE(fs::exists(d / f)) << f;
   std::ifstream in(d / "summary.json");
   const auto j = nlohmann::json::parse(in);

@@ -1,28 +1,21 @@
 // Distributed runs (Open MPI): particles of a case split over ranks, and cases of a study spread over
 // ranks, give results bitwise identical to one process (outcome hashes and regional fractions).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+
+#include "cli_test_util.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
 int sh(const std::string& cmd, std::string* out = nullptr) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return -1;
-  std::array<char, 4096> buf{};
-  std::string all;
-  while (fgets(buf.data(), int(buf.size()), p)) all += buf.data();
-  const int st = pclose(p);
-  if (out) *out = all;
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  const auto r = lungdose::clitest::sh(cmd);
+  if (out) *out = r.out;
+  return r.status;
 }
 
 nlohmann::json summary(const fs::path& dir) {
@@ -43,14 +36,14 @@ bool have_mpi() {
 #endif
 }
 
-const std::string kSmallCase = " --quiet --threads 1 --set particles.count=20000 --set subject.synthetic.voxel_size_mm=3 ";
+const std::string kSmallCase =
+    " --quiet --threads 1 --set particles.count=20000 --set subject.synthetic.voxel_size_mm=3 ";
 
 }  // namespace
 
 TEST(Mpi, TwoRanksGiveTheSameOutcomesAsOne) {
   if (!have_mpi()) GTEST_SKIP() << "built without MPI or mpirun not found";
-  const auto d = fs::temp_directory_path() / "lungdose_mpi_run";
-  fs::remove_all(d);
+  const auto d = lungdose::clitest::scratch("lungdose_mpi_run");
   std::string log;
   ASSERT_EQ(sh(std::string(LUNGDOSE_BINARY) + " run" + kSmallCase + "--out " + (d / "one").string(), &log), 0) << log;
   ASSERT_EQ(sh(mpirun() + LUNGDOSE_BINARY + " run" + kSmallCase + "--out " + (d / "two").string(), &log), 0) << log;
@@ -64,16 +57,16 @@ TEST(Mpi, TwoRanksGiveTheSameOutcomesAsOne) {
 
 TEST(Mpi, StudyCasesOnTwoRanksEqualOneRank) {
   if (!have_mpi()) GTEST_SKIP() << "built without MPI or mpirun not found";
-  const auto d = fs::temp_directory_path() / "lungdose_mpi_study";
-  fs::remove_all(d);
-  fs::create_directories(d);
-  std::ofstream(d / "study.toml") << "[study]\nname = \"mpi\"\nset = [\"particles.count=5000\", \"subject.synthetic.voxel_size_mm=3\"]\n"
-                                     "[aerosols.small]\nset = [\"aerosol.mmad_um=3\"]\n[aerosols.large]\nset = [\"aerosol.mmad_um=6\"]\n";
+  const auto d = lungdose::clitest::scratch("lungdose_mpi_study");
+  std::ofstream(d / "study.toml")
+      << "[study]\nname = \"mpi\"\nset = [\"particles.count=5000\", \"subject.synthetic.voxel_size_mm=3\"]\n"
+         "[aerosols.small]\nset = [\"aerosol.mmad_um=3\"]\n[aerosols.large]\nset = [\"aerosol.mmad_um=6\"]\n";
   std::string log;
   const std::string study = " study " + (d / "study.toml").string() + " --quiet --threads 1 --out ";
   ASSERT_EQ(sh(std::string(LUNGDOSE_BINARY) + study + (d / "one").string(), &log), 0) << log;
   ASSERT_EQ(sh(mpirun() + LUNGDOSE_BINARY + study + (d / "two").string(), &log), 0) << log;
-  for (const char* c : {"small", "large"}) EXPECT_EQ(summary(d / "one" / c)["outcome_hash"], summary(d / "two" / c)["outcome_hash"]) << c;
+  for (const char* c : {"small", "large"})
+    EXPECT_EQ(summary(d / "one" / c)["outcome_hash"], summary(d / "two" / c)["outcome_hash"]) << c;
   EXPECT_TRUE(fs::exists(d / "two" / "study_summary.csv"));
   EXPECT_TRUE(fs::exists(d / "two" / "study_report.html"));
   // Rank 1's case reaches the study table through the gather of its in-memory results.

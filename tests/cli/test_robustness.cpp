@@ -3,15 +3,14 @@
 // and a message naming the file or the key and the reason, never a signal, an assertion (exit 1), a
 // hang or a run that succeeds with wrong results. Runs the real binary (LUNGDOSE_BINARY).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
+
+#include "cli_test_util.hpp"
 
 namespace fs = std::filesystem;
 
@@ -19,34 +18,16 @@ namespace {
 
 const fs::path kData = fs::path(LUNGDOSE_SOURCE_DIR) / "tests/cli/data/robustness";
 
-struct Result {
-  int status = -1;  ///< exit status; -1 when killed by a signal
-  std::string out;  ///< stdout and stderr together
-};
+using lungdose::clitest::contains;
+using lungdose::clitest::Result;
+using lungdose::clitest::scratch;
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(LUNGDOSE_BINARY) + " " + args + " --quiet 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), int(buf.size()), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-fs::path scratch(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("lungdose_robust_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+/// The binary with `args` and --quiet.
+Result run(const std::string& args) { return lungdose::clitest::run(args + " --quiet"); }
 
 /// Write `toml` as d/case.toml and run `command` on it into d/out.
-Result run_case(const fs::path& d, const std::string& toml, const std::string& command = "run", const std::string& extra = "") {
+Result run_case(const fs::path& d, const std::string& toml, const std::string& command = "run",
+                const std::string& extra = "") {
   std::ofstream(d / "case.toml") << toml;
   return run(command + " " + (d / "case.toml").string() + " --out " + (d / "out").string() + " " + extra);
 }
@@ -75,7 +56,7 @@ void expect_input_error(const Result& r, const std::vector<std::string>& needles
 // --- the valid inputs the reproducers modify pass every new check ---------------------------------
 
 TEST(Robustness, ValidLabelImageAndSurfacesBuildASubject) {
-  const auto d = scratch("valid");
+  const auto d = scratch("lungdose_robust_valid");
   const auto a = run_case(d, label_case(kData / "valid/labels.nii.gz"), "subject");
   EXPECT_EQ(a.status, 0) << a.out;
   const auto b = run_case(d, surface_case(), "subject");
@@ -85,77 +66,87 @@ TEST(Robustness, ValidLabelImageAndSurfacesBuildASubject) {
 // --- case file ------------------------------------------------------------------------------------
 
 TEST(Robustness, DirectoryAsCaseFile) {
-  const auto d = scratch("casedir");
-  expect_input_error(run("run " + d.string() + "/ --out " + (d / "out").string()), {d.string() + "/: is a directory, not a case file"});
+  const auto d = scratch("lungdose_robust_casedir");
+  expect_input_error(run("run " + d.string() + "/ --out " + (d / "out").string()),
+                     {d.string() + "/: is a directory, not a case file"});
   EXPECT_FALSE(fs::exists(d / "out"));
 }
 
 TEST(Robustness, HundredThousandNestedDottedKeys) {
-  const auto d = scratch("deepkeys");
+  const auto d = scratch("lungdose_robust_deepkeys");
   std::string deep;
   for (int i = 0; i < 100000; ++i) deep += "a.";
-  expect_input_error(run_case(d, deep + "a = 1\n"), {"case.toml:1: a dotted key or table name nested more than 64 deep"});
+  expect_input_error(run_case(d, deep + "a = 1\n"),
+                     {"case.toml:1: a dotted key or table name nested more than 64 deep"});
 }
 
 TEST(Robustness, SeedAboveTwoToThe62) {
-  expect_input_error(run("subject --set run.seed=4611686018427387905 --out /tmp/lungdose_robust_never"),
-                     {"run.seed = 4611686018427387905: outside the valid range ([0, 4611686018427387904])"});
+  expect_input_error(
+      run("subject --set run.seed=4611686018427387905 --out " + (scratch("lungdose_robust_never") / "out").string()),
+      {"run.seed = 4611686018427387905: outside the valid range ([0, 4611686018427387904])"});
 }
 
 // --- flow: step counts and memory -------------------------------------------------------------------
 
 TEST(Robustness, TimeStepThatOverflowsTheStepCount) {
-  expect_input_error(run("flow --set flow.time_step_ms=1e-300 --out /tmp/lungdose_robust_never"),
-                     {"flow.time_step_ms = 1e-300: outside the valid range ([0.001, 1000], ms)"});
+  expect_input_error(
+      run("flow --set flow.time_step_ms=1e-300 --out " + (scratch("lungdose_robust_never") / "out").string()),
+      {"flow.time_step_ms = 1e-300: outside the valid range ([0.001, 1000], ms)"});
 }
 
 // The memory estimates are compared with an explicit run.max_memory_GB so that the result does not
 // depend on the machine's memory (the default limit is tested in tests/core/test_memory.cpp).
 TEST(Robustness, TinyTimeStepIsRefusedByItsMemoryEstimate) {
-  const auto d = scratch("dt");
+  const auto d = scratch("lungdose_robust_dt");
   expect_input_error(run("flow --set flow.time_step_ms=0.001 --set run.max_memory_GB=8 --out " + (d / "out").string()),
-                     {"flow: the stored airflow solution needs about", "flow.time_step_ms = 0.001 ms", "flow.output_every",
-                      "run.max_memory_GB = 8"});
+                     {"flow: the stored airflow solution needs about", "flow.time_step_ms = 0.001 ms",
+                      "flow.output_every", "run.max_memory_GB = 8"});
   EXPECT_FALSE(fs::exists(d / "out" / "flow.csv"));
 }
 
 TEST(Robustness, HundredBreathsAreRefusedByTheirMemoryEstimate) {
-  expect_input_error(run("run --set breathing.number_of_breaths=100 --set run.max_memory_GB=8 --out /tmp/lungdose_robust_b100"),
+  expect_input_error(run("run --set breathing.number_of_breaths=100 --set run.max_memory_GB=8 --out " +
+                         (scratch("lungdose_robust_b100") / "out").string()),
                      {"needs about", "breathing.number_of_breaths", "run.max_memory_GB = 8"});
 }
 
 TEST(Robustness, SlowExhalationIsRefusedByItsMemoryEstimate) {
-  expect_input_error(run("run --set breathing.exhalation_flow_mL_per_s=0.001 --set run.max_memory_GB=8 --out /tmp/lungdose_robust_ex"),
+  expect_input_error(run("run --set breathing.exhalation_flow_mL_per_s=0.001 --set run.max_memory_GB=8 --out " +
+                         (scratch("lungdose_robust_ex") / "out").string()),
                      {"6e+05 s of breathing", "breathing.exhalation_flow_mL_per_s"});
 }
 
 TEST(Robustness, BreathingTableLastingTenMillionSeconds) {
-  const auto d = scratch("table");
+  const auto d = scratch("lungdose_robust_table");
   const auto table = kData / "breathing-table-1e7s-badalloc.csv";
   expect_input_error(
-      run_case(d, "[breathing]\npattern = \"table\"\ntable_file = \"" + table.string() + "\"\n[run]\nmax_memory_GB = 8\n", "flow"),
+      run_case(d,
+               "[breathing]\npattern = \"table\"\ntable_file = \"" + table.string() + "\"\n[run]\nmax_memory_GB = 8\n",
+               "flow"),
       {"1e+07 s of breathing", "the last time of breathing.table_file = \"" + table.string() + "\""});
 }
 
 TEST(Robustness, ParticlesThatCannotFitAreRefusedBeforeTracking) {
-  expect_input_error(run("run --set particles.count=1000000000 --set run.max_memory_GB=8 --out /tmp/lungdose_robust_particles"),
+  expect_input_error(run("run --set particles.count=1000000000 --set run.max_memory_GB=8 --out " +
+                         (scratch("lungdose_robust_particles") / "out").string()),
                      {"the stored flow solution with the particle arrays", "1e+09 particles", "particles.count"});
 }
 
 // --- tables -----------------------------------------------------------------------------------------
 
 TEST(Robustness, SizeTableWithFractionsOf1e308) {
-  const auto d = scratch("sizes");
+  const auto d = scratch("lungdose_robust_sizes");
   const auto table = kData / "sizetable-1e308-assert.csv";
   expect_input_error(run_case(d, "[aerosol]\ndistribution = \"table\"\nsize_table = \"" + table.string() + "\"\n"),
                      {table.string() + ": the mass fractions sum to inf"});
 }
 
 TEST(Robustness, DirectoryAsCsvTable) {
-  const auto d = scratch("csvdir");
+  const auto d = scratch("lungdose_robust_csvdir");
   fs::create_directories(d / "sizes.csv");
-  expect_input_error(run_case(d, "[aerosol]\ndistribution = \"table\"\nsize_table = \"sizes.csv\"\n"),
-                     {(d / "sizes.csv").string() + ": cannot read the size table (aerosol.size_table): it is a directory"});
+  expect_input_error(
+      run_case(d, "[aerosol]\ndistribution = \"table\"\nsize_table = \"sizes.csv\"\n"),
+      {(d / "sizes.csv").string() + ": cannot read the size table (aerosol.size_table): it is a directory"});
 }
 
 // --- NIfTI label images and CTs ---------------------------------------------------------------------
@@ -164,8 +155,9 @@ TEST(Robustness, BadNiftiHeadersAndDataNameTheFileAndTheField) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"nifti-nan-sform-abort.nii.gz", "srow_x[0] = nan is not finite"},
       {"nifti-nan-qoffset.nii.gz", "qoffset_x = nan is not finite (the origin of the image"},
-      {"nifti-truncated-data-exit0.nii.gz", "truncated image: its header's 60 x 40 x 60 voxels of 1 byte from vox_offset 352 need 144352 bytes, "
-                                            "the file holds 134272"},
+      {"nifti-truncated-data-exit0.nii.gz",
+       "truncated image: its header's 60 x 40 x 60 voxels of 1 byte from vox_offset 352 need 144352 bytes, "
+       "the file holds 134272"},
       {"nifti-truncated-file.nii.gz", "truncated image"},
       {"nifti-corrupt-gzip.nii.gz", "corrupt compressed (gzip) data"},
       {"nifti-dim-zero.nii.gz", "dim[1] = 0: the image has no voxels along axis 0"},
@@ -174,7 +166,7 @@ TEST(Robustness, BadNiftiHeadersAndDataNameTheFileAndTheField) {
       {"nifti-pixdim-1e30.nii.gz", "check the voxel spacing in the image header (1e+30 x 1e+30 x 1e+30 mm)"},
       {"nifti-one-voxel-per-lobe-assert.nii.gz", "the lungs measure 0.32 mL (5 lung voxels of 64 mm^3)"},
   };
-  const auto d = scratch("nifti");
+  const auto d = scratch("lungdose_robust_nifti");
   for (const auto& [file, reason] : cases) {
     SCOPED_TRACE(file);
     const auto r = run_case(d, label_case(kData / file), "subject");
@@ -185,18 +177,19 @@ TEST(Robustness, BadNiftiHeadersAndDataNameTheFileAndTheField) {
 }
 
 TEST(Robustness, NiftiClaimingFourGigabytesOnATruncatedFile) {
-  const auto d = scratch("nifti4g");
+  const auto d = scratch("lungdose_robust_nifti4g");
   const auto file = kData / "nifti-claims-4GB-truncated.nii.gz";
   // Refused from its header before anything is allocated: by the memory limit ...
   expect_input_error(run_case(d, label_case(file, "[run]\nmax_memory_GB = 8\n"), "subject"),
-                     {file.string() + ": the image needs about 64 GB (2000 x 2000 x 1000 voxels x 16 bytes)", "run.max_memory_GB = 8"});
+                     {file.string() + ": the image needs about 64 GB (2000 x 2000 x 1000 voxels x 16 bytes)",
+                      "run.max_memory_GB = 8"});
   // ... or, on a machine that could hold it, because the file holds a few kB of the 4 GB it claims.
   expect_input_error(run_case(d, label_case(file, "[run]\nmax_memory_GB = 1000\n"), "subject"),
                      {file.string() + ": truncated image", "need 4000000352 bytes, the file holds 144352"});
 }
 
 TEST(Robustness, CtWithoutGasNamesTheCtFile) {
-  const auto d = scratch("ct");
+  const auto d = scratch("lungdose_robust_ct");
   const auto labels = kData / "valid/labels.nii.gz";
   const auto zero = kData / "ct-zero-hu.nii.gz", nan = kData / "ct-nan.nii.gz";
   expect_input_error(run_case(d, label_case(labels, "ct_image = \"" + zero.string() + "\"\n"), "flow"),
@@ -208,30 +201,31 @@ TEST(Robustness, CtWithoutGasNamesTheCtFile) {
 // --- STL lobe surfaces ------------------------------------------------------------------------------
 
 TEST(Robustness, DirectoryAsLobeSurface) {
-  const auto d = scratch("stldir");
+  const auto d = scratch("lungdose_robust_stldir");
   fs::create_directories(d / "RUL.stl");
   expect_input_error(run_case(d, surface_case("RUL", d / "RUL.stl"), "subject"),
                      {(d / "RUL.stl").string() + ": is a directory, not an STL file"});
 }
 
 TEST(Robustness, HugeOrFarLobeSurfacesNameTheLobe) {
-  const auto d = scratch("stlfar");
+  const auto d = scratch("lungdose_robust_stlfar");
   for (const char* file : {"stl-huge-coords-exit1.stl", "stl-far-lobe-exit1.stl"}) {
     SCOPED_TRACE(file);
-    expect_input_error(run_case(d, surface_case("LLL", kData / file), "subject"),
-                       {"subject: the voxel grid around the lobe surfaces needs", "subject.surface_voxel_size_mm = 2 mm",
-                        "the LLL surface " + (kData / file).string(), "subject.surface_unit_mm = 1"});
+    expect_input_error(
+        run_case(d, surface_case("LLL", kData / file), "subject"),
+        {"subject: the voxel grid around the lobe surfaces needs", "subject.surface_voxel_size_mm = 2 mm",
+         "the LLL surface " + (kData / file).string(), "subject.surface_unit_mm = 1"});
   }
 }
 
 TEST(Robustness, SurfaceUnitOfTenMetresNamesTheUnitKey) {
-  const auto d = scratch("stlunit");
+  const auto d = scratch("lungdose_robust_stlunit");
   expect_input_error(run_case(d, surface_case(), "subject", "--set subject.surface_unit_mm=10000"),
                      {"subject: the voxel grid around the lobe surfaces needs", "subject.surface_unit_mm = 10000"});
 }
 
 TEST(Robustness, LobeSurfaceOfASingleVoxel) {
-  const auto d = scratch("stlone");
+  const auto d = scratch("lungdose_robust_stlone");
   const auto file = kData / "stl-one-voxel.stl";
   expect_input_error(run_case(d, surface_case("RML", file), "subject"),
                      {file.string() + ": the RML measures 0.008 mL (1 voxel)", "every lobe must hold at least 1 %"});
@@ -242,7 +236,7 @@ TEST(Robustness, LobeSurfaceOfASingleVoxel) {
 TEST(Robustness, UnwritableOutputFolderGivesTheReason) {
   // As root, permissions do not stop a write: /proc/self/fdinfo is a folder no one can create files in.
   fs::path out = "/proc/self/fdinfo";
-  const auto d = scratch("readonly");
+  const auto d = scratch("lungdose_robust_readonly");
   if (geteuid() != 0) {
     fs::create_directories(d / "ro");
     fs::permissions(d / "ro", fs::perms::owner_read | fs::perms::owner_exec);
@@ -256,7 +250,7 @@ TEST(Robustness, UnwritableOutputFolderGivesTheReason) {
 }
 
 TEST(Robustness, ReusedOutputFolderIsCleanedAndMarkedUntilTheRunCompletes) {
-  const auto d = scratch("reuse");
+  const auto d = scratch("lungdose_robust_reuse");
   const auto out = d / "out";
   fs::create_directories(out);
   // What an interrupted earlier run leaves: its summary.json and a temporary file of a process that has gone.
@@ -274,5 +268,6 @@ TEST(Robustness, ReusedOutputFolderIsCleanedAndMarkedUntilTheRunCompletes) {
   ASSERT_EQ(ok.status, 0) << ok.out;
   EXPECT_TRUE(fs::exists(out / "summary.json"));
   EXPECT_FALSE(fs::exists(out / "run_incomplete.txt"));
-  for (const auto& e : fs::directory_iterator(out)) EXPECT_FALSE(contains(e.path().filename().string(), ".tmp")) << e.path();
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_FALSE(contains(e.path().filename().string(), ".tmp")) << e.path();
 }

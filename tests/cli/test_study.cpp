@@ -1,32 +1,23 @@
 // Studies and sweeps from the command line: bad input exits 2 with the file and the problem; a small
 // study and sweep write their summaries.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+
+#include "cli_test_util.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 int run(const std::string& args, std::string& out) {
-  FILE* p = popen((std::string(LUNGDOSE_BINARY) + " " + args + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buf{};
-  out.clear();
-  while (fgets(buf.data(), int(buf.size()), p)) out += buf.data();
-  const int st = pclose(p);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  const auto r = lungdose::clitest::run(args);
+  out = r.out;
+  return r.status;
 }
-fs::path dir(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("lungdose_study_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-bool has(const std::string& s, const std::string& w) { return s.find(w) != std::string::npos; }
+fs::path dir(const std::string& name) { return lungdose::clitest::scratch("lungdose_study_" + name); }
+bool has(const std::string& s, const std::string& w) { return lungdose::clitest::contains(s, w); }
 }  // namespace
 
 TEST(Study, UnknownSubjectAndUnknownParameterAreReportedTogether) {
@@ -57,10 +48,11 @@ TEST(Study, MissingStudyFileExitsTwo) {
 
 TEST(Sweep, EmptyRangeExitsTwo) {
   std::string out;
-  EXPECT_EQ(run("sweep --param aerosol.mmad_um= --out /tmp/lungdose_sweep_never", out), 2);
+  const std::string never = (dir("sweep_never") / "out").string();
+  EXPECT_EQ(run("sweep --param aerosol.mmad_um= --out " + never, out), 2);
   EXPECT_TRUE(has(out, "empty")) << out;
-  EXPECT_EQ(run("sweep --param aerosol.mmad_um=1:5:0 --out /tmp/lungdose_sweep_never", out), 2);
-  EXPECT_EQ(run("sweep --param aerosol.bogus=1,2 --out /tmp/lungdose_sweep_never", out), 2);
+  EXPECT_EQ(run("sweep --param aerosol.mmad_um=1:5:0 --out " + never, out), 2);
+  EXPECT_EQ(run("sweep --param aerosol.bogus=1,2 --out " + never, out), 2);
   EXPECT_TRUE(has(out, "unknown key")) << out;
 }
 
@@ -68,7 +60,11 @@ TEST(Sweep, SizeSweepWritesCurvesAndLargerParticlesDepositMoreInTheMouthThroat) 
   const auto d = dir("sweep");
   std::string out;
   ASSERT_EQ(run("sweep --quiet --set particles.count=3000 --set subject.synthetic.voxel_size_mm=3 --set aerosol.gsd=1 "
-                "--param aerosol.mmad_um=1,8 --out " + d.string(), out), 0) << out;
+                "--param aerosol.mmad_um=1,8 --out " +
+                    d.string(),
+                out),
+            0)
+      << out;
   ASSERT_TRUE(fs::exists(d / "sweep.csv"));
   ASSERT_TRUE(fs::exists(d / "sweep_report.html"));
   std::ifstream a(d / "p000" / "summary.json"), b(d / "p001" / "summary.json");
@@ -81,9 +77,10 @@ TEST(Sweep, SizeSweepWritesCurvesAndLargerParticlesDepositMoreInTheMouthThroat) 
 TEST(Study, FailingCaseDoesNotStopTheOthersAndIsReported) {
   const auto d = dir("failing");
   std::ofstream(d / "broken.nii") << std::string(400, 'x');  // valid case keys, unreadable image
-  std::ofstream(d / "s.toml") << "[study]\nname = \"f\"\nset = [\"particles.count=2000\", \"subject.synthetic.voxel_size_mm=4\"]\n"
-                                 "[subjects.good]\nset = []\n[subjects.bad]\nset = [\"subject.source=label_image\", \"subject.label_image="
-                              << (d / "broken.nii").string() << "\"]\n";
+  std::ofstream(d / "s.toml")
+      << "[study]\nname = \"f\"\nset = [\"particles.count=2000\", \"subject.synthetic.voxel_size_mm=4\"]\n"
+         "[subjects.good]\nset = []\n[subjects.bad]\nset = [\"subject.source=label_image\", \"subject.label_image="
+      << (d / "broken.nii").string() << "\"]\n";
   std::string out;
   EXPECT_EQ(run("study --quiet " + (d / "s.toml").string() + " --out " + (d / "o").string(), out), 1) << out;
   std::ifstream in(d / "o" / "study_summary.json");
@@ -97,8 +94,9 @@ TEST(Study, FailingCaseDoesNotStopTheOthersAndIsReported) {
 
 TEST(Study, StaleErrorFileOfAnEarlierRunIsRemovedAndTheCaseCounts) {
   const auto d = dir("stale");
-  std::ofstream(d / "s.toml") << "[study]\nname = \"stale\"\nset = [\"particles.count=2000\", \"subject.synthetic.voxel_size_mm=4\"]\n"
-                                 "[subjects.a]\nset = []\n";
+  std::ofstream(d / "s.toml")
+      << "[study]\nname = \"stale\"\nset = [\"particles.count=2000\", \"subject.synthetic.voxel_size_mm=4\"]\n"
+         "[subjects.a]\nset = []\n";
   fs::create_directories(d / "o" / "a");
   std::ofstream(d / "o" / "a" / "error.txt") << "an earlier run failed here\n";
   std::string out;

@@ -3,38 +3,29 @@
 // exit 2 naming file, row and column for a bad dataset), not the physics numbers, which change with the
 // models.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_test_util.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
 int run(const std::string& args, std::string& out) {
-  FILE* p = popen((std::string(LUNGDOSE_BINARY) + " " + args + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buf{};
-  out.clear();
-  while (fgets(buf.data(), int(buf.size()), p)) out += buf.data();
-  const int st = pclose(p);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  const auto r = lungdose::clitest::run(args);
+  out = r.out;
+  return r.status;
 }
 
-fs::path scratch(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("lungdose_validate_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using lungdose::clitest::scratch;
 
-bool has(const std::string& s, const std::string& w) { return s.find(w) != std::string::npos; }
+bool has(const std::string& s, const std::string& w) { return lungdose::clitest::contains(s, w); }
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -84,7 +75,7 @@ const char* kRows =
 }  // namespace
 
 TEST(Validate, QuickRunOfTheShippedDatasetsWritesItsFilesAndExitsByTheirTolerances) {
-  const auto d = scratch("quick");
+  const auto d = scratch("lungdose_validate_quick");
   std::string out;
   const int rc = run("validate --quick --out " + (d / "o").string(), out);
   ASSERT_TRUE(rc == 0 || rc == 1) << out;
@@ -118,7 +109,7 @@ TEST(Validate, QuickRunOfTheShippedDatasetsWritesItsFilesAndExitsByTheirToleranc
 }
 
 TEST(Validate, DatasetsPassFailOrDoNotRunEachOnItsOwn) {
-  const auto d = scratch("verdicts");
+  const auto d = scratch("lungdose_validate_verdicts");
   std::ofstream(d / "wide.csv") << "# source: test\n# tolerance: rms <= 1, max <= 1\n" << kRows;
   std::ofstream(d / "narrow.csv") << "# source: test\n# tolerance: rms <= 0.000001\n" << kRows;
   std::ofstream(d / "broken.nii") << std::string(400, 'x');  // valid case keys, an unreadable image
@@ -153,7 +144,7 @@ TEST(Validate, DatasetsPassFailOrDoNotRunEachOnItsOwn) {
 }
 
 TEST(Validate, BadDatasetExitsTwoNamingFileRowAndColumnAndRunsNothing) {
-  const auto d = scratch("bad");
+  const auto d = scratch("lungdose_validate_bad");
   const std::string head = "# source: test\n# tolerance: rms <= 0.04\n";
   struct Bad {
     const char* file;

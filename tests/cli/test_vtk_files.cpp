@@ -3,29 +3,28 @@
 // sizes against point/cell counts, zlib blocks, connectivity and offsets). A corrupted file must fail the
 // check.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "cli_test_util.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
-int sh(const std::string& cmd) {
-  const int st = std::system((cmd + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+int sh(const std::string& cmd) { return lungdose::clitest::sh(cmd).status; }
 const std::string kChecker = std::string("python3 ") + LUNGDOSE_SOURCE_DIR + "/tests/io/vtk_check.py ";
 }  // namespace
 
 TEST(VtkFiles, EveryVtkFileOfARunIsValidAndACorruptedOneIsNot) {
   if (sh("command -v python3") != 0) GTEST_SKIP() << "python3 not found";
-  const auto d = fs::temp_directory_path() / "lungdose_vtk_files";
-  fs::remove_all(d);
-  ASSERT_EQ(sh(std::string(LUNGDOSE_BINARY) + " run --quiet --set particles.count=3000 --set particles.trajectory_count=5 "
-               "--set subject.synthetic.voxel_size_mm=4 --out " + d.string()), 0);
+  const auto d = lungdose::clitest::scratch("lungdose_vtk_files");
+  ASSERT_EQ(sh(std::string(LUNGDOSE_BINARY) +
+               " run --quiet --set particles.count=3000 --set particles.trajectory_count=5 "
+               "--set subject.synthetic.voxel_size_mm=4 --out " +
+               d.string()),
+            0);
   for (const char* f : {"subject.vti", "tree.vtp", "clusters.vtp", "deposits.vtp", "trajectories.vtp"}) {
     ASSERT_TRUE(fs::exists(d / f)) << f;
     EXPECT_EQ(sh(kChecker + (d / f).string()), 0) << f;

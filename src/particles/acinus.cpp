@@ -30,6 +30,9 @@ constexpr std::array<std::array<double, 2>, 7> kWeibel17to23{{{0.054e-2, 0.141e-
 /// Share of the wall of generations 17-23 that carries alveoli (respiratory bronchioles 17-19 partly).
 constexpr std::array<double, 7> kWeibelAlveolated{0.25, 0.5, 0.75, 1, 1, 1, 1};
 
+/// An Exp(1) draw: the hazard level at which the next Poisson event (deposition, sleeve entry) occurs.
+double exp1(Rng& rng) { return -std::log(rng.uniform()); }
+
 double total_volume(const std::vector<AcinarGeneration>& g) {
   double v = 0;
   for (const auto& x : g) v += x.ducts * kPi * x.outer_radius * x.outer_radius * x.length;
@@ -152,8 +155,8 @@ void AcinarModel::draw_tilt(AcinarState& s, Rng& rng) const {
 
 AcinarState AcinarModel::enter(Rng& rng) const {
   AcinarState s;
-  s.threshold = -std::log(rng.uniform());
-  s.sleeve_level = -std::log(rng.uniform());
+  s.threshold = exp1(rng);
+  s.sleeve_level = exp1(rng);
   draw_tilt(s, rng);
   return s;
 }
@@ -162,8 +165,20 @@ void AcinarModel::reenter(AcinarState& s, Rng& rng) const {
   s.f = 1.0;
   s.generation = 0;
   s.in_sleeve = false;
-  s.sleeve_level = -std::log(rng.uniform());
+  s.sleeve_level = exp1(rng);
   draw_tilt(s, rng);
+}
+
+AcinarModel::LumenFlow AcinarModel::lumen_flow(int k, double f, double rate, double volume, double v_ref) const {
+  const auto& G = gen_[std::size_t(k)];
+  const double v = std::max(volume, 1e-30);
+  LumenFlow l;
+  l.scale = std::cbrt(v / v_ref);
+  l.radius = G.lumen_radius * l.scale;
+  // The expansion of the volume distal to F, shared by the generation's ducts (one acinus of volume_).
+  const double q = std::fabs(rate) / v * volume_ * f / G.ducts;
+  l.speed = q / (kPi * l.radius * l.radius);
+  return l;
 }
 
 AcinarEvent AcinarModel::advance(AcinarState& s, double t0, double t1, double v0, double v1, double v_ref,
@@ -244,12 +259,9 @@ AcinarEvent AcinarModel::advance(AcinarState& s, double t0, double t1, double v0
         s.f = G.f_end;
         // Impaction at the duct bifurcation, at the lumen's mean speed there.
         if (deposition_ && impaction_ && p.relaxation > 0) {
-          const double scale = std::cbrt(std::max(vb, 1e-30) / v_ref);
-          const double r = G.lumen_radius * scale;
-          const double q = std::fabs(rate) / std::max(vb, 1e-30) * volume_ * G.f_end / G.ducts;  // per duct [m^3/s]
-          const double u = q / (kPi * r * r);
-          const double stokes = p.relaxation * u / (2 * r);
-          const double reynolds = air_density_ * u * 2 * r / air_viscosity_;
+          const LumenFlow l = lumen_flow(s.generation, G.f_end, rate, vb, v_ref);
+          const double stokes = p.relaxation * l.speed / (2 * l.radius);
+          const double reynolds = air_density_ * l.speed * 2 * l.radius / air_viscosity_;
           const double pi = std::clamp(impaction_(stokes, reynolds, 45.0 * units::kDegree), 0.0, 1.0);
           if (pi > 0) {
             if (pi >= 1.0) { t_event = t; return AcinarEvent::Deposit; }
@@ -273,7 +285,7 @@ AcinarEvent AcinarModel::advance(AcinarState& s, double t0, double t1, double v0
         break;
       case kSleeveOut:
         s.in_sleeve = false;
-        s.sleeve_level = -std::log(rng.uniform());
+        s.sleeve_level = exp1(rng);
         break;
     }
     if (what == kNone) break;
@@ -281,15 +293,10 @@ AcinarEvent AcinarModel::advance(AcinarState& s, double t0, double t1, double v0
 
   // Axial mixing of the lumen particle over the interval: a random-walk step on the path.
   if (!s.in_sleeve && (kappa_in_ > 0 || kappa_out_ > 0 || p.diffusion > 0) && t1 > t0) {
-    const auto& G = gen_[std::size_t(s.generation)];
-    const double v = std::max(volume(t1), 1e-30);
-    const double scale = std::cbrt(v / v_ref);
-    const double r = G.lumen_radius * scale;
-    const double q = std::fabs(rate) / v * volume_ * s.f / G.ducts;  // lumen flow per duct at F [m^3/s]
-    const double u = q / (kPi * r * r);
+    const LumenFlow l = lumen_flow(s.generation, s.f, rate, volume(t1), v_ref);
     const double kappa = rate > 0 ? kappa_in_ : kappa_out_;
-    const double d_ax = p.diffusion + kappa * u * 2 * r;
-    const double step = std::sqrt(2 * d_ax * (t1 - t0)) / scale * rng.normal();  // reference-state path length
+    const double d_ax = p.diffusion + kappa * l.speed * 2 * l.radius;
+    const double step = std::sqrt(2 * d_ax * (t1 - t0)) / l.scale * rng.normal();  // reference-state path length
     double x = path_at(s.f) + step;
     if (x > path_) x = 2 * path_ - x;  // the blind end reflects
     if (x < 0) {

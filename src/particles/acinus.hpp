@@ -133,6 +133,13 @@ class AcinarModel {
 
  private:
   void draw_tilt(AcinarState& s, Rng& rng) const;
+  /// The lumen of generation k at distal fraction f while the cluster (volume, dV/dt = rate) breathes.
+  struct LumenFlow {
+    double scale = 1;   ///< geometry scale (V / V_ref)^(1/3)
+    double radius = 0;  ///< lumen radius [m]
+    double speed = 0;   ///< mean gas speed relative to the walls [m/s]
+  };
+  LumenFlow lumen_flow(int k, double f, double rate, double volume, double v_ref) const;
 
   std::vector<AcinarGeneration> gen_;
   double volume_ = 0, path_ = 0, depth_ = 0;

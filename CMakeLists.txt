@@ -48,10 +48,8 @@ endif()
 
 set(LUNGDOSE_WARNINGS -Wall -Wextra)
 set(LUNGDOSE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
-set(LUNGDOSE_REFERENCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared/reference CACHE PATH "Published reference data")
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/data/reference)
-  set(LUNGDOSE_REFERENCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data/reference CACHE PATH "" FORCE)
-endif()
+# Published reference data shipped with the project (each file cites its source).
+set(LUNGDOSE_REFERENCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data/reference CACHE PATH "Published reference data" FORCE)
 
 # One static library per stage: src/<module>/*.cpp -> lungdose_<module>.
 function(lungdose_module name)
